@@ -1,0 +1,1 @@
+"""The SBL learner (pure: scenes in, rule rewrites out) and its faces (cli, repl, agent)."""

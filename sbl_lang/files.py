@@ -1,0 +1,81 @@
+"""Reading and writing the files users give us, with one-line messages for the unreadable.
+
+Writes are atomic: a temporary file beside the target, then a rename, so a
+failure never leaves half a file behind.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import Diagnostic, SblInputError
+
+
+def _fail(path: str | Path, message: str) -> SblInputError:
+    return SblInputError(Diagnostic(message, str(path), 1, 1))
+
+
+def read_source(path: str | Path) -> str:
+    """The text of a language file, or :class:`SblInputError` saying why not."""
+    p = Path(path)
+    if not p.exists():
+        raise _fail(path, "no such file")
+    if p.is_dir():
+        raise _fail(path, "is a directory, not a file")
+    try:
+        data = p.read_bytes()
+    except PermissionError:
+        raise _fail(path, "permission denied") from None
+    except OSError as e:
+        raise _fail(path, f"cannot be read ({e.strerror or e})") from None
+    if not data.strip():
+        raise _fail(path, "is empty")
+    if b"\x00" in data:
+        raise _fail(path, "is a binary file, not text in the sbl language")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise _fail(path, f"is not UTF-8 text (byte {e.start} cannot be decoded)") from None
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write text to path through a temporary file and a rename."""
+    p = Path(path)
+    directory = p.parent if str(p.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        if p.exists():
+            os.chmod(tmp, p.stat().st_mode & 0o777)
+        else:
+            os.chmod(tmp, 0o644)
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """Binary twin of :func:`write_atomic` (PNG renders, plots)."""
+    p = Path(path)
+    directory = p.parent if str(p.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
