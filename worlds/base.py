@@ -1,0 +1,62 @@
+"""The interface every world offers, as a :class:`typing.Protocol`.
+
+Worlds follow Gymnasium's habits — a seeded ``reset``, declared
+``render_modes`` — so that a Gymnasium bridge is a thin wrapper, but they
+speak the language: a world takes action names and returns scenes
+(:class:`sbl_lang.Scene`, unnamed). A world knows nothing of the learner.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from sbl_lang.terms import Event, Scene
+
+
+@runtime_checkable
+class World(Protocol):
+    """A source of scenes driven by actions.
+
+    ``reset`` starts step 0 of trial 1 and applies the 'at trial 1' and
+    'at step 0' events; ``act`` takes one action (step + 1) and applies the
+    events due at the new step; ``next_trial`` starts the next trial (trial + 1,
+    its events, the robot back at the start). ``applied`` holds the events the
+    last of these three applied. ``goal`` is the goal signal, never a percept.
+    ``oracle`` is the fewest nominal actions to the goal (None: unreachable or
+    no goal). An action the world does not offer now raises ValueError; a bad
+    event raises :class:`worlds.events.EventError` (a ValueError).
+    """
+
+    name: str
+    render_modes: tuple[str, ...]
+
+    @property
+    def actions(self) -> tuple[str, ...]: ...
+
+    def reset(self, seed: int | None = None) -> Scene: ...
+
+    def act(self, action: str) -> Scene: ...
+
+    def next_trial(self) -> Scene: ...
+
+    @property
+    def goal(self) -> bool: ...
+
+    @property
+    def step(self) -> int: ...
+
+    @property
+    def trial(self) -> int: ...
+
+    @property
+    def applied(self) -> tuple[Event, ...]: ...
+
+    def apply(self, event: Event) -> None: ...
+
+    def oracle(self) -> int | None: ...
+
+    def render(self, mode: str) -> np.ndarray: ...
+
+    def describe_state(self) -> str: ...
