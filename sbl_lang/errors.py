@@ -11,7 +11,13 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Diagnostic:
-    """One located message about a file."""
+    """One located message about a file, printed the way compilers do (editors jump to it).
+
+    >>> print(Diagnostic("missing '.' at the end of the rule", "r.sbl", 1, 19, "rule F1: (a, %, 0)"))
+    r.sbl:1:19: error: missing '.' at the end of the rule
+        rule F1: (a, %, 0)
+                          ^
+    """
 
     message: str
     source: str | None
@@ -23,9 +29,8 @@ class Diagnostic:
     def format(self) -> str:
         where = f"{self.source or '<string>'}:{self.line}:{self.column}"
         out = f"{where}: {self.severity}: {self.message}"
-        if self.text_line:
-            shown = self.text_line.rstrip("\n").expandtabs(1)
-            caret = " " * max(self.column - 1, 0) + "^"
+        if self.text_line.strip():
+            shown, caret = _excerpt(self.text_line, self.column)
             out += f"\n    {shown}\n    {caret}"
         return out
 
@@ -76,9 +81,37 @@ class SblInputError(SblError):
     """A file that cannot be read at all: missing, a directory, binary, empty."""
 
 
+#: the widest excerpt of a line a diagnostic shows
+WIDTH = 100
+
+
+def _excerpt(text_line: str, column: int) -> tuple[str, str]:
+    """The line as shown under a message, and its caret line.
+
+    One character a column, as lark counts them: a tab shows as a blank and an
+    invisible character as '?', so the caret stays under the offending thing;
+    a long line shows a window around the column.
+    """
+    shown = "".join(
+        c if c.isprintable() else " " if c == "\t" else "?" for c in text_line.rstrip("\r\n")
+    )
+    at = max(column - 1, 0)
+    if len(shown) > WIDTH:
+        first = max(0, min(at - WIDTH // 2, len(shown) - WIDTH))
+        window = shown[first : first + WIDTH]
+        left = "..." if first > 0 else ""
+        right = "..." if first + WIDTH < len(shown) else ""
+        shown, at = left + window + right, at - first + len(left)
+    return shown, " " * at + "^"
+
+
 def line_of(text: str, line: int) -> str:
-    """The text of a 1-based line, or '' when out of range."""
-    lines = text.splitlines()
+    """The text of a 1-based line, or '' when out of range.
+
+    Lines are split at '\\n' only, as lark counts them (``str.splitlines`` would
+    also split at form feeds and Unicode separators and shift the line numbers).
+    """
+    lines = text.split("\n")
     if 1 <= line <= len(lines):
         return lines[line - 1]
     return ""

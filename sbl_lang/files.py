@@ -24,6 +24,8 @@ def read_source(path: str | Path) -> str:
         raise _fail(path, "no such file")
     if p.is_dir():
         raise _fail(path, "is a directory, not a file")
+    if not p.is_file():  # a FIFO or a device (/dev/zero) could block or never end
+        raise _fail(path, "is not a regular file")
     try:
         data = p.read_bytes()
     except PermissionError:
@@ -35,7 +37,7 @@ def read_source(path: str | Path) -> str:
     if b"\x00" in data:
         raise _fail(path, "is a binary file, not text in the sbl language")
     try:
-        return data.decode("utf-8")
+        return data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped
     except UnicodeDecodeError as e:
         raise _fail(path, f"is not UTF-8 text (byte {e.start} cannot be decoded)") from None
 

@@ -7,7 +7,7 @@ parsing at several thousand rules a second.
 
 from __future__ import annotations
 
-import re
+import math
 import threading
 from importlib import resources
 from pathlib import Path
@@ -18,6 +18,7 @@ from lark.exceptions import UnexpectedInput
 
 from . import terms as T
 from .errors import Diagnostic, SblSyntaxError, diagnostic_at
+from .recovery import blank, broken_statement, skip_to
 
 _local = threading.local()
 _parser: Lark | None = None
@@ -77,10 +78,34 @@ def _error(message: str, where: Any) -> None:
 
 
 def _number(tok: Token) -> T.Number:
-    s = str(tok)
+    return _number_text(str(tok), tok)
+
+
+def _number_text(s: str, where: Any) -> T.Number:
+    """A number of the language: finite, and short enough for Python to convert."""
+    v = _convert(s)
+    if v is not None:
+        return v
     if "." in s or "e" in s or "E" in s:
-        return float(s)
-    return int(s)
+        _error(f"the number {_clip(s)} is too large (numbers must be finite)", where)
+    else:
+        _error(f"the number {_clip(s)} has too many digits ({len(s)})", where)
+    return 0
+
+
+def _convert(s: str) -> T.Number | None:
+    """The value of a NUMBER, or None when it is beyond a float or has too many digits."""
+    if "." in s or "e" in s or "E" in s:
+        v = float(s)
+        return None if math.isinf(v) else v
+    try:
+        return int(s)
+    except ValueError:  # more digits than Python converts (sys.get_int_max_str_digits)
+        return None
+
+
+def _clip(s: str, n: int = 24) -> str:
+    return s if len(s) <= n else s[: n - 3] + "..."
 
 
 def _whole(tok: Token | None, what: str) -> int:
@@ -93,6 +118,35 @@ def _whole(tok: Token | None, what: str) -> int:
     return v
 
 
+def _action(tok: Token) -> str:
+    """The action of ``-> NAME ->``, from its NAME or from the one-token ARROW_ACTION."""
+    if tok.type != "ARROW_ACTION":
+        return _simple(tok, "an action name")
+    s = tok.value[2:].rstrip()[:-2].strip()
+    if "." in s:
+        _simple(_action_name_token(tok, s), "an action name")
+    return s
+
+
+def _action_name_token(tok: Token, name: str) -> Token:
+    """The NAME inside an ARROW_ACTION token, with its own position."""
+    return Token(
+        "NAME",
+        name,
+        line=tok.line,
+        column=tok.column + tok.value.index(name, 2),
+        end_line=tok.line,
+        end_column=tok.column + tok.value.index(name, 2) + len(name),
+    )
+
+
+def _action_span(tok: Token) -> T.Span:
+    if tok.type != "ARROW_ACTION":
+        return _span(tok)
+    s = tok.value[2:].rstrip()[:-2].strip()
+    return _span(_action_name_token(tok, s))
+
+
 def _simple(tok: Token, what: str) -> str:
     """A name that may not contain dots (actions, objects, scenes...)."""
     s = str(tok)
@@ -101,32 +155,35 @@ def _simple(tok: Token, what: str) -> str:
     return s
 
 
-_OP_SUGGESTIONS = {
-    "=>": ">=",
-    "=<": "<=",
-    "==": "=",
-    "<>": "~ or !(...)",
-    "!=": "!(feature, =, value)",
-    "<<": "<",
-    ">>": ">",
-}
+#: near misses the OP terminal accepts so that they can be named (SPEC §1 has none of them)
+_OP_SUGGESTIONS = {"=>": ">=", "=<": "<=", "==": "=", "<<": "<", ">>": ">"}
 
 
-def _check_op(op: str, where: Any) -> str:
+def _check_op(op: str, where: Any, feature: str = "feature", value: Token | None = None) -> str:
     if op in T.OPERATORS:
         return op
     base = op[1:] if op[0] in "xy" else op
     prefix = op[0] if op[0] in "xy" else ""
     if base in T.PRESENCE_OPS and prefix:
-        _error(f"'{base}' takes no location prefix: write '{base}', not '{op}'", where)
+        _error(
+            f"'{base}' takes no location prefix: presence is about the whole object, "
+            f"write '{base}', not '{op}'",
+            where,
+        )
         return base
-    hint = _OP_SUGGESTIONS.get(base)
-    known = "%  ~  <  <=  =  >=  >  and x/y with <, <=, =, >=, >"
-    msg = f"unknown operator '{op}'"
-    if hint:
-        msg += f"; did you mean '{prefix}{hint}'?" if prefix and hint[0] in "<=>" else f"; did you mean '{hint}'?"
+    if base in ("!=", "<>"):
+        shown = str(value) if value is not None else "VALUE"
+        msg = (
+            f"unknown operator '{op}'; 'not equal' is a negation: "
+            f"write !({feature}, {prefix}=, {shown})"
+        )
     else:
-        msg += f" (operators are {known})"
+        hint = _OP_SUGGESTIONS.get(base)
+        msg = f"unknown operator '{op}'" + (
+            f"; did you mean '{prefix}{hint}'?"
+            if hint
+            else " (the operators are %, ~, <, <=, =, >=, > and, for locations, x< y>= ...)"
+        )
     _error(msg, where)
     return "="
 
@@ -134,7 +191,7 @@ def _check_op(op: str, where: Any) -> str:
 def _make_atom(name_tok: Token, op_tok: Token, num_tok: Token | None, span: T.Span) -> T.Atom:
     feature = str(name_tok)
     obj, _, attr = feature.partition(".")
-    op = _check_op(str(op_tok), op_tok)
+    op = _check_op(str(op_tok), op_tok, feature, num_tok)
     if "." in attr:
         _error(f"a feature is object.attribute; '{feature}' has more than one '.'", name_tok)
     if attr:
@@ -154,34 +211,80 @@ def _make_atom(name_tok: Token, op_tok: Token, num_tok: Token | None, span: T.Sp
     return T.Atom(obj, op, value, attr or None, span)
 
 
-_ATOM_PARTS = re.compile(
-    r"\([ \t]*([A-Za-z_][A-Za-z0-9_]*)(\.[A-Za-z0-9_.]+)?[ \t]*,[ \t]*([^ \t,)]+)[ \t]*(?:,[ \t]*([^ \t)]+)[ \t]*)?\)"
-)
-
-
 def _atom_from_token(tok: Token) -> T.Atom:
-    """Split the one-token form ``(red, <, 2500)`` into its parts."""
-    obj, attr, op, num = _ATOM_PARTS.match(tok).groups()
+    """Split the one-token form ``(red, <, 2500)`` into its parts (the lexer checked its shape)."""
+    text = tok.value
+    parts = text.rstrip()[1:-1].split(",")
+    feature, op = parts[0].strip(), parts[1].strip()
     span = T.Span(_local.source, tok.line, tok.column, tok.end_line, tok.end_column)
-    if attr:
-        # rare; the checked path gives the messages
-        name_tok = Token("NAME", obj + attr, line=tok.line, column=tok.column + 1)
-        op_tok = Token("OP", op, line=tok.line, column=tok.column)
-        return _make_atom(name_tok, op_tok, None if num is None else Token("NUMBER", num), span)
-    if num is None:
-        return T.Atom(obj, op, None, None, span)
-    value = float(num) if ("." in num or "e" in num or "E" in num) else int(num)
-    return T.Atom(obj, op, value, None, span)
+    if "." in feature:
+        # rare; the checked path gives the messages, at the feature's and the operator's place
+        at_op = text.index(op, text.index(","))
+        name_tok = Token("NAME", feature, line=tok.line, column=tok.column + text.index(feature))
+        op_tok = Token("OP", op, line=tok.line, column=tok.column + at_op)
+        num_tok = None
+        if len(parts) == 3:
+            num = parts[2].strip()
+            num_tok = Token(
+                "NUMBER", num, line=tok.line, column=tok.column + text.index(num, at_op + len(op))
+            )
+        return _make_atom(name_tok, op_tok, num_tok, span)
+    if len(parts) == 2:
+        return T.Atom(feature, op, None, None, span)
+    num = parts[2].strip()
+    value = _convert(num)
+    if value is None:  # reported at the number itself
+        at = tok.column + text.rindex(num)
+        value = _number_text(num, Token("NUMBER", num, line=tok.line, column=at))
+    return T.Atom(feature, op, value, None, span)
+
+
+# ---- nesting depth ------------------------------------------------------
+#
+# The parser itself is a loop, but the checks, the printer, equality and hashing
+# of terms all recurse: a clause nested thousands deep ('!!!!...(a, %, 0)', or
+# parentheses within parentheses) would end in a RecursionError. No person
+# writes a clause a hundred deep, so deeper ones are a located error.
+
+#: how deep Not/And/Or may nest in one clause
+MAX_DEPTH = 100
+
+
+def _nested(node: T.Clause, children: Any) -> T.Clause:
+    """Record the depth of a new Not/And/Or; past MAX_DEPTH, report and flatten it."""
+    depths = _local.depth
+    d = 0
+    for c in children:
+        if type(c) is not T.Atom:  # an atom is depth 0
+            d = max(d, depths.get(id(c), 0))
+    d += 1
+    if d <= MAX_DEPTH:
+        depths[id(node)] = d
+        return node
+    if d == MAX_DEPTH + 1:
+        _error(f"this clause is nested more than {MAX_DEPTH} deep", node)
+    # a shallow stand-in: the document is in error anyway, and the rest must not recurse
+    stand_in = T.Atom("_", "%", None, None, node.span)
+    depths[id(stand_in)] = MAX_DEPTH + 1
+    return stand_in
 
 
 # ---- context checks: conditions take values, predictions do not ----------
 
 
-def _condition(c: T.Clause) -> T.Clause:
-    """Check a condition clause; presence atoms get the canonical value 0."""
-    if isinstance(c, T.Atom):
-        if c.value is None:
-            if c.op in T.PRESENCE_OPS:
+_PRESENCE = frozenset(T.PRESENCE_OPS)
+
+
+def _condition(c: Any) -> T.Clause:
+    """Check a condition clause; presence atoms get the canonical value 0.
+
+    Runs for every rule, so it returns the clause itself when nothing changes.
+    """
+    kind = type(c)
+    if kind is T.Atom:
+        v = c.value
+        if v is None:
+            if c.op in _PRESENCE:
                 return T.Atom(c.obj, c.op, 0, c.attr, c.span)
             _error(
                 f"a condition atom needs a value: ({c.feature}, {c.op}, VALUE); "
@@ -189,16 +292,18 @@ def _condition(c: T.Clause) -> T.Clause:
                 c,
             )
             return c
-        if c.op in T.PRESENCE_OPS and c.value != 0:
+        if v != 0 and c.op in _PRESENCE:
             return T.Atom(c.obj, c.op, 0, c.attr, c.span)
         return c
-    if isinstance(c, T.Not):
+    if kind is T.Not:
         arg = _condition(c.arg)
         return c if arg is c.arg else T.Not(arg, c.span)
-    args = tuple(_condition(a) for a in c.args)
-    if all(a is b for a, b in zip(args, c.args)):
-        return c
-    return type(c)(args, c.span)
+    old = c.args
+    new = tuple(map(_condition, old))
+    for a, b in zip(new, old):
+        if a is not b:
+            return kind(new, c.span)
+    return c
 
 
 def _prediction(c: T.Clause) -> T.Clause:
@@ -271,12 +376,17 @@ class _Build(Transformer):
         return ch[0]
 
     def rule(self, ch: list) -> T.Rule:
-        status, kw, name, cond, action, pred = ch
-        start = status if status is not None else kw
+        status, head = ch[0], ch[1]
+        if head.type == "RULE_HEAD":  # 'rule F1:' as one token
+            name = head.value[4:].split(":", 1)[0].strip()
+            cond, action, pred = ch[2], ch[3], ch[4]
+        else:
+            name, cond, action, pred = str(ch[2]), ch[3], ch[4], ch[5]
+        start = status if status is not None else head
         return T.Rule(
-            str(name),
+            name,
             _condition(cond),
-            _simple(action, "an action name"),
+            _action(action),
             _prediction(pred),
             str(status) if status is not None else "active",
             _merge(_span(start), _span_of(pred)),
@@ -291,7 +401,9 @@ class _Build(Transformer):
 
     def seq_step(self, ch: list) -> T.Step:
         action, item = ch
-        return T.Step(_simple(action, "an action name"), _seq_item(item), _merge(_span(action), _span_of(item)))
+        return T.Step(
+            _action(action), _seq_item(item), _merge(_action_span(action), _span_of(item))
+        )
 
     def scene_ref(self, ch: list) -> T.SceneRef:
         return T.SceneRef(_simple(ch[0], "a scene name"), _span(ch[0]))
@@ -341,23 +453,33 @@ class _Build(Transformer):
         kw, clock, at, *words = ch
         if str(clock) not in T.EVENT_CLOCKS:
             _error(f"an event happens 'at step N' or 'at trial N', not 'at {clock}'", clock)
-        return T.Event(str(clock), _whole(at, f"the {clock}"), tuple(words), _merge(_span(kw), _span_of(words[-1])))
+        return T.Event(
+            str(clock),
+            _whole(at, f"the {clock}"),
+            tuple(words),
+            _merge(_span(kw), _span_of(words[-1])),
+        )
 
     def transition(self, ch: list) -> T.Transition:
         kw, source, action, *outcomes = ch
-        total = 0.0
+        total, out_of_range = 0.0, False
         for target, p, tok in outcomes:
             if p is not None:
                 if not 0.0 <= p <= 1.0:
                     _error(f"a probability is between 0 and 1, not {tok}", tok)
+                    out_of_range = True
                 total += p
-        if total > 1.0 + 1e-9:
-            _error(f"the probabilities of a transition add up to {total:g}, more than 1", kw)
+                if total > 1.0 + 1e-9 and not out_of_range:
+                    _error(
+                        f"the probabilities of this transition add up to {total:g}, more than 1",
+                        tok,
+                    )
+                    out_of_range = True
         return T.Transition(
             _simple(source, "a state name"),
-            _simple(action, "an action name"),
+            _action(action),
             tuple((t, p) for t, p, _ in outcomes),
-            _merge(_span(kw), _span(action)),
+            _merge(_span(kw), _action_span(action)),
         )
 
     def outcome(self, ch: list) -> tuple:
@@ -390,18 +512,19 @@ class _Build(Transformer):
         return T.Vector(tuple(_number(t) for t in ch), _merge(_span(ch[0]), _span(ch[-1])))
 
     # ---- clauses
-    def or_expr(self, ch: list) -> T.Or:
-        return T.Or(tuple(ch), _merge(_span_of(ch[0]), _span_of(ch[-1])))
+    def or_expr(self, ch: list) -> T.Clause:
+        return _nested(T.Or(tuple(ch), _merge(_span_of(ch[0]), _span_of(ch[-1]))), ch)
 
-    def and_expr(self, ch: list) -> T.And:
-        return T.And(tuple(ch), _merge(_span_of(ch[0]), _span_of(ch[-1])))
+    def and_expr(self, ch: list) -> T.Clause:
+        return _nested(T.And(tuple(ch), _merge(_span_of(ch[0]), _span_of(ch[-1]))), ch)
 
-    def negation(self, ch: list) -> T.Not:
-        return T.Not(ch[0], _span_of(ch[0]))
+    def negation(self, ch: list) -> T.Clause:
+        return _nested(T.Not(ch[0], _span_of(ch[0])), ch)
+
+    def fast_atom(self, ch: list) -> T.Atom:
+        return _atom_from_token(ch[0])
 
     def atom(self, ch: list) -> T.Atom:
-        if len(ch) == 1:
-            return _atom_from_token(ch[0])
         name, op, num = ch
         return _make_atom(name, op, num, _merge(_span(name), _span(num if num is not None else op)))
 
@@ -470,34 +593,75 @@ def _check_document(doc: T.Document) -> None:
 
 
 def parse_text(text: str, source: str | None = None) -> T.Document:
-    """Parse a whole document; raise :class:`SblSyntaxError` listing every error found."""
+    """Parse a whole document; raise :class:`SblSyntaxError` listing every error found.
+
+    After a syntax error the broken statement is blanked (newlines kept, so
+    positions stay) and parsing goes on. The statements before it are parsed
+    once more on their own and then dropped from the text, so that each further
+    error costs a parse of the next stretch of the file, not of all of it.
+    """
     from .friendly import describe
 
     parser = get_parser()
     diagnostics: list[Diagnostic] = []
+    semantic: list[Diagnostic] = []
+    statements: list[T.Statement] = []
     work = text
-    doc: T.Document | None = None
-    for _ in range(MAX_ERRORS + 1):
-        _local.source, _local.text, _local.errors = source, text, []
+    for attempt in range(MAX_ERRORS + 1):
+        if attempt == MAX_ERRORS:
+            last = diagnostics[-1]
+            diagnostics.append(
+                Diagnostic(
+                    f"stopped after {MAX_ERRORS} syntax errors; the rest of the file is not checked",
+                    source,
+                    last.line,
+                    last.column,
+                )
+            )
+            break
+        _reset(source, text)
         try:
             doc = parser.parse(work)
         except UnexpectedInput as e:
             diagnostics.append(describe(e, text, work, source))
-            work = _blank_statement(work, e)
-            if work is None:
+            region = broken_statement(work, e)
+            if region is None:
                 break
+            start, end = region
+            before = _parse_quietly(parser, work[:start], source, text)
+            if before is not None:
+                statements.extend(before.statements)
+                semantic.extend(_local.errors)
+                work = skip_to(work, end)
+            else:  # the prefix does not stand alone (a '.' in a string misled us)
+                work = blank(work, start, end)
             continue
-        diagnostics.extend(_local.errors)
+        statements.extend(doc.statements)
+        semantic.extend(_local.errors)
         break
-    if doc is not None and not diagnostics:
-        _local.errors = []
-        _check_document(doc)
-        diagnostics.extend(_local.errors)
+    _reset(source, text)
+    whole = T.Document(tuple(statements), source)
+    _check_document(whole)
+    diagnostics.extend(semantic)
+    diagnostics.extend(_local.errors)
+    _local.depth = {}
     if diagnostics:
         diagnostics.sort(key=lambda d: (d.line, d.column))
         raise SblSyntaxError(_dedupe(diagnostics))
-    assert doc is not None
-    return doc
+    return whole
+
+
+def _reset(source: str | None, text: str) -> None:
+    _local.source, _local.text, _local.errors, _local.depth = source, text, [], {}
+
+
+def _parse_quietly(parser: Lark, work: str, source: str | None, text: str) -> T.Document | None:
+    """Parse the statements before a broken one; their semantic errors stay in _local.errors."""
+    _reset(source, text)
+    try:
+        return parser.parse(work)
+    except UnexpectedInput:
+        return None
 
 
 def _dedupe(ds: list[Diagnostic]) -> list[Diagnostic]:
@@ -509,57 +673,6 @@ def _dedupe(ds: list[Diagnostic]) -> list[Diagnostic]:
             seen.add(key)
             out.append(d)
     return out
-
-
-def _blank_statement(work: str, e: UnexpectedInput) -> str | None:
-    """Blank out the statement holding an error (keeping newlines) so parsing can go on."""
-    pos = getattr(e, "pos_in_stream", None)
-    if pos is None:
-        tok = getattr(e, "token", None)
-        pos = getattr(tok, "start_pos", None)
-    if pos is None or pos >= len(work):
-        return None
-    start = _statement_start(work, pos)
-    end = _statement_end(work, pos)
-    if end is None:
-        end = len(work)
-    if end <= start:
-        return None
-    blank = "".join(c if c == "\n" else " " for c in work[start:end])
-    new = work[:start] + blank + work[end:]
-    return new if new != work else None
-
-
-def _is_terminator(work: str, i: int) -> bool:
-    """Is work[i] a '.' that ends a statement (not inside a name or a number)?"""
-    if work[i] != ".":
-        return False
-    nxt = work[i + 1] if i + 1 < len(work) else ""
-    return not (nxt.isalnum() or nxt == "_")
-
-
-def _statement_start(work: str, pos: int) -> int:
-    i = pos - 1
-    while i >= 0:
-        if _is_terminator(work, i) and not _in_comment(work, i):
-            return i + 1
-        i -= 1
-    return 0
-
-
-def _statement_end(work: str, pos: int) -> int | None:
-    i = pos
-    while i < len(work):
-        if _is_terminator(work, i) and not _in_comment(work, i):
-            return i + 1
-        i += 1
-    return None
-
-
-def _in_comment(work: str, i: int) -> bool:
-    line_start = work.rfind("\n", 0, i) + 1
-    line = work[line_start:i]
-    return "#" in line or line.lstrip().startswith("%")
 
 
 def loads(text: str, source: str | None = None) -> T.Document:

@@ -9,12 +9,21 @@ word only when it is not ``active``, numbers in their shortest exact form.
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 from . import terms as T
 
 
 def format_number(v: T.Number) -> str:
+    """The shortest text that parses back to the same number.
+
+    Integral floats below 1e15 print as integers (2500.0 and 2500 are one value
+    of the language); other floats use ``repr``, which round-trips exactly.
+
+    >>> format_number(2500.0), format_number(0.1), format_number(1e16), format_number(-0.0)
+    ('2500', '0.1', '1e+16', '0')
+    """
     if isinstance(v, bool):
         raise TypeError("a boolean is not a number of the language")
     if isinstance(v, int):
@@ -33,6 +42,14 @@ def format_atom(a: T.Atom) -> str:
 
 
 def format_clause(c: T.Clause) -> str:
+    """A clause with parentheses only where precedence (``!`` > ``&`` > ``|``) needs them.
+
+    >>> a, b, c = (T.Atom(n, "%", 0) for n in "abc")
+    >>> format_clause(T.And((a, T.Or((b, c)))))
+    '(a, %, 0) & ((b, %, 0) | (c, %, 0))'
+    >>> format_clause(T.Or((T.And((a, b)), T.Not(c))))
+    '(a, %, 0) & (b, %, 0) | !(c, %, 0)'
+    """
     if isinstance(c, T.Atom):
         return format_atom(c)
     if isinstance(c, T.Not):
@@ -72,12 +89,22 @@ def _item(x: Any) -> str:
 
 
 def format_value(v: Any) -> str:
+    r"""A record or event value; strings are quoted with their escapes.
+
+    >>> print(format_value(T.Text('say "hi"\n')))
+    "say \"hi\"\n"
+    """
     if isinstance(v, (int, float)) and not isinstance(v, bool):
         return format_number(v)
     if isinstance(v, T.Word):
         return v.name
     if isinstance(v, T.Text):
-        escaped = v.value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\t", "\\t")
+        escaped = (
+            v.value.replace("\\", "\\\\")
+            .replace('"', '\\"')
+            .replace("\n", "\\n")
+            .replace("\t", "\\t")
+        )
         return f'"{escaped}"'
     if isinstance(v, T.Vector):
         return "(" + ", ".join(format_number(x) for x in v.items) + ")"

@@ -73,7 +73,11 @@ class Atom:
 
     @property
     def feature(self) -> str:
-        """The feature as written: ``obj`` or ``obj.attr``."""
+        """The feature as written: ``obj`` or ``obj.attr``.
+
+        >>> Atom("red", "<", 2500).feature, Atom("red", ">=", None, "size").feature
+        ('red', 'red.size')
+        """
         return self.obj if self.attr is None else f"{self.obj}.{self.attr}"
 
     @property
@@ -467,6 +471,9 @@ RECORD_KEYWORDS: dict[str, str] = {
     "lineage": "one rewrite of the rule lineage graph",
     "relevance": "the feature-relevance table for one action",
     "surprise": "the last surprise the engine analysed",
+    "action": "an action of a saved model: the letters of its rule names and the last number",
+    "features": "the features a saved model has seen, and those it has seen change",
+    "purged": "a rule purged by forced relevance, kept for the lineage",
     # arena scripts and scripted worlds (worlds)
     "world": "a world's header: its kind and global settings",
     "arena": "the arena's geometry and floor",
@@ -478,6 +485,7 @@ RECORD_KEYWORDS: dict[str, str] = {
     "actions": "the actions available to the agent",
     "state": "a state of a scripted world",
     "start": "where a scripted world starts",
+    "vision": "the arena robot's vision: mean-shift settings and the smallest blob",
 }
 
 
@@ -491,7 +499,11 @@ def rule_shaped_advice(seq: Sequence) -> Rule | None:
 
 def attribute_of(atom: Atom) -> str | None:
     """The attribute an atom reads: explicit, or ``x``/``y`` for location, ``exists`` for
-    presence, ``None`` for magnitude (the engine resolves it to ``size`` or ``value``)."""
+    presence, ``None`` for magnitude (the engine resolves it to ``size`` or ``value``).
+
+    >>> [attribute_of(Atom("red", op, 1)) for op in ("y<", "%", "<")]
+    ['y', 'exists', None]
+    """
     if atom.attr is not None:
         return atom.attr
     if atom.is_presence:

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
-from sbl_lang import dumps, load, read_source
+from sbl_lang import dumps, loads, read_source
 from sbl_lang.errors import SblError
 from sbl_lang.files import write_atomic
 
@@ -17,14 +18,31 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=(
             "Print the canonical text of each FILE: one statement a line, comments "
             "dropped. With --check, print nothing and exit 1 if a file is not "
-            "canonical; with --write, rewrite each file in place (atomically)."
+            "canonical; with --write, rewrite each file in place (atomically: a "
+            "temporary file, then a rename). A file with an error is reported and "
+            "left as it is (exit 2). --write refuses to drop a file's comments "
+            "unless --drop-comments is given."
         ),
     )
-    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("files", nargs="+", metavar="FILE", help="files in the sbl language")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--check", action="store_true", help="exit 1 when a file is not canonical")
     mode.add_argument("--write", action="store_true", help="rewrite files in place")
+    p.add_argument(
+        "--drop-comments",
+        action="store_true",
+        help="with --write, rewrite files even though their comments are lost",
+    )
     p.set_defaults(func=run)
+
+
+_STRING = re.compile(r'"([^"\\\n]|\\.)*"')
+_COMMENT = re.compile(r"#|^[ \t]*%", re.MULTILINE)
+
+
+def has_comments(text: str) -> bool:
+    """Does the text hold a '#' comment or a '%' comment line (outside strings)?"""
+    return _COMMENT.search(_STRING.sub('""', text)) is not None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -33,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     for path in args.files:
         try:
             text = read_source(path)
-            doc = load(path)
+            doc = loads(text, source=path)
         except SblError as e:
             errors += 1
             print(e.format_all(), file=sys.stderr)
@@ -44,9 +62,25 @@ def run(args: argparse.Namespace) -> int:
                 different += 1
                 print(f"{path}: not canonical (run 'sbl fmt --write {path}')", file=sys.stderr)
         elif args.write:
-            if canonical != text:
+            if canonical == text:
+                continue
+            if has_comments(text) and not args.drop_comments:
+                errors += 1
+                print(
+                    f"{path}: not rewritten: it has comments, which the canonical form drops "
+                    f"(add --drop-comments to rewrite it anyway)",
+                    file=sys.stderr,
+                )
+                continue
+            try:
                 write_atomic(path, canonical)
-                print(f"{path}: rewritten")
+            except OSError as e:  # a read-only directory, a full disk: the file is unchanged
+                errors += 1
+                print(
+                    f"{path}:1:1: error: cannot be rewritten ({e.strerror or e})", file=sys.stderr
+                )
+                continue
+            print(f"{path}: rewritten")
         else:
             sys.stdout.write(canonical)
     if errors:
