@@ -1,0 +1,190 @@
+"""The feature-relevance table (§4.5, SPEC M8) and its four scenarios.
+
+A feature is ``object.attribute`` (``red.size``, ``white.exists``,
+``range.value``). The table remembers which features were ever seen and which
+ever changed (scenario 1: a constant feature is used for no action), which are
+flagged irrelevant to an action and why (scenarios 2 and 3), and the run of
+failing cycles per feature and action (scenario 3). Forced relevance
+(scenario 4) clears a flag and purges the reminders that would block
+relearning.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Iterable, NamedTuple
+
+from .events import Event, Purged, RelevanceChanged
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .model import Model
+
+IRRELEVANT, RELEVANT, CONSTANT = "irrelevant", "relevant", "constant"
+#: the action column of a constant feature: it is irrelevant to every action
+ANY_ACTION = "*"
+
+
+class Flag(NamedTuple):
+    state: str  # 'irrelevant' | 'relevant' (re-activated by forced relevance)
+    step: int
+    reason: str
+
+
+class RelevanceTable:
+    """Feature x action -> relevant or not, with the reason for every flag."""
+
+    def __init__(self) -> None:
+        self.seen: set[str] = set()
+        self.changed: set[str] = set()
+        self._flags: dict[tuple[str, str], Flag] = {}
+        self.streaks: dict[tuple[str, str], int] = {}
+        self._shapes: dict[str, set[str]] = {}
+
+    def is_relevant(self, feature: str, action: str) -> bool:
+        """Usable in creation, splitting and refinement for this action?"""
+        if feature not in self.changed:
+            return False
+        flag = self._flags.get((feature, action))
+        return flag is None or flag.state != IRRELEVANT
+
+    def flag(self, feature: str, action: str) -> Flag | None:
+        return self._flags.get((feature, action))
+
+    def flags(self, action: str | None = None) -> list[tuple[str, str, str, str]]:
+        """``(feature, action, state, reason)`` for constants (action ``'*'``) and every flag."""
+        out = [
+            (f, ANY_ACTION, CONSTANT, "never changed in an observed transition")
+            for f in sorted(self.seen - self.changed)
+        ]
+        out.extend(
+            (f, a, fl.state, fl.reason)
+            for (f, a), fl in sorted(self._flags.items(), key=lambda kv: (kv[0][1], kv[0][0]))
+            if action is None or a == action
+        )
+        return out
+
+    def items(self) -> list[tuple[str, str, Flag]]:
+        return [(f, a, fl) for (f, a), fl in self._flags.items()]
+
+    def set_flag(self, feature: str, action: str, state: str, step: int, reason: str) -> None:
+        self._flags[(feature, action)] = Flag(state, step, reason)
+        self.streaks.pop((feature, action), None)
+
+    def note_scene(self, scene: dict) -> None:
+        """Remember the features a scene shows (cheap when they are all known already)."""
+        shapes = self._shapes
+        for obj, attrs in scene.items():
+            known = shapes.get(obj)
+            if known is not None and attrs.keys() <= known:
+                continue
+            if known is None:
+                known = shapes[obj] = set()
+                self.seen.add(f"{obj}.exists")
+            for a in attrs:
+                if a not in known:
+                    known.add(a)
+                    self.seen.add(f"{obj}.{a}")
+
+    def note_changed(self, features: Iterable[str]) -> None:
+        self.changed.update(features)
+
+    def rebuild(self) -> None:
+        """Recompute the per-object index of seen features (after loading)."""
+        self._shapes = {}
+        for f in self.seen:
+            obj, _, attr = f.partition(".")
+            known = self._shapes.setdefault(obj, set())
+            if attr != "exists":
+                known.add(attr)
+
+    def key(self) -> tuple:
+        return (sorted(self.seen), sorted(self.changed), sorted(self._flags.items()),
+                sorted(self.streaks.items()))
+
+
+# ---------------------------------------------------------------------------
+# scenarios (functions on the model that return events)
+
+
+def flag_irrelevant(model: Model, feature: str, action: str, step: int, reason: str) -> list[Event]:
+    """Flag a feature irrelevant to an action and reject the active rules attached to it."""
+    from .forgetting import reject_rules
+
+    table = model.relevance
+    old = table.flag(feature, action)
+    if old is not None and old.state == IRRELEVANT:
+        return []
+    table.set_flag(feature, action, IRRELEVANT, step, reason)
+    events: list[Event] = [RelevanceChanged(step, feature, action, IRRELEVANT, reason)]
+    active = [r for r in model.rules("active", action, feature)]
+    if active:
+        events += reject_rules(model, active, step, "irrelevant feature",
+                               f"{feature} is irrelevant to {action}")
+    return events
+
+
+def all_rejected(model: Model, action: str, features: Iterable[str], step: int) -> list[Event]:
+    """Scenario 2: every rule of the action with this feature is rejected -> irrelevant."""
+    events: list[Event] = []
+    for feature in features:
+        live = [r for r in model.rules(None, action, feature) if r.status in ("active", "rejected")]
+        if live and all(r.status == "rejected" for r in live):
+            events += flag_irrelevant(
+                model, feature, action, step,
+                f"every rule with feature {feature} for {action} is rejected",
+            )
+    return events
+
+
+def failure_streaks(
+    model: Model, action: str, right: set[str], wrong: set[str], step: int, limit: int
+) -> list[Event]:
+    """Scenario 3: a feature whose rules failed in ``limit`` consecutive cycles is irrelevant.
+
+    ``right`` and ``wrong`` are the features of the (non-advice) rules that
+    predicted right and wrong in this cycle. A cycle counts as a failure of a
+    feature when some rule with that feature failed and none was right; a
+    right prediction resets the count; cycles in which no rule with the
+    feature predicted leave it as it is.
+    """
+    table = model.relevance
+    streaks = table.streaks
+    if streaks:
+        for feature in right:
+            streaks.pop((feature, action), None)
+    events: list[Event] = []
+    for feature in sorted(wrong - right):
+        key = (feature, action)
+        n = streaks.get(key, 0) + 1
+        streaks[key] = n
+        if n >= limit and table.is_relevant(feature, action):
+            events += flag_irrelevant(
+                model, feature, action, step,
+                f"rules with feature {feature} failed in {n} consecutive cycles of {action}",
+            )
+    return events
+
+
+def forced_relevance(
+    model: Model, action: str, changed: list[str], flagged_before: set[str], step: int
+) -> list[Event]:
+    """Scenario 4: nothing relevant changed under the action but flagged features did.
+
+    Re-activate those features (they take part from the next cycle on) and
+    purge the trace, rejected and abstract rules of the action that refer to
+    them, so that they can be relearned. ``flagged_before`` is the set of
+    features flagged irrelevant to the action when the cycle began.
+    """
+    table = model.relevance
+    if not changed or any(f not in flagged_before for f in changed):
+        return []
+    events: list[Event] = []
+    for feature in dict.fromkeys(changed):
+        reason = f"forced relevance: only flagged features changed under {action}"
+        table.set_flag(feature, action, RELEVANT, step, reason)
+        events.append(RelevanceChanged(step, feature, action, RELEVANT, reason))
+        for r in model.rules(None, action):
+            if r.status in ("trace", "rejected", "abstract") and model.refers(r, feature):
+                status = r.status
+                model.purge(r, step, f"forced relevance of {feature}")
+                events.append(Purged(step, r.name, status, feature, action))
+    return events
