@@ -97,6 +97,30 @@ def causes(
     return Analysis(0, ())
 
 
+def strongest(found: Analysis, base: SceneDict, surprised: SceneDict, n: int) -> Analysis:
+    """The ``n`` causes whose features differ most, keeping the engine's order among them.
+
+    A presence difference counts as the largest; a value difference by its
+    size relative to the larger of the two values. Ties keep the order of
+    :func:`causes`, so the choice is deterministic.
+    """
+    if len(found.causes) <= n:
+        return found
+
+    def strength(c: Cause) -> float:
+        if c.attr == "exists":
+            return 2.0
+        vb = base.get(c.obj, {}).get(c.attr)
+        vs = surprised.get(c.obj, {}).get(c.attr)
+        if vb is None or vs is None:
+            return 0.0
+        return abs(vb - vs) / max(abs(vb), abs(vs), 1.0)
+
+    ranked = sorted(range(len(found.causes)), key=lambda i: (-strength(found.causes[i]), i))
+    keep = sorted(ranked[:n])
+    return Analysis(found.tier, tuple(found.causes[i] for i in keep))
+
+
 def observed(cause: Cause, before: SceneDict, after: SceneDict, tol: Tolerances) -> Atom:
     """``Px``: what the action did to the cause's feature, from the surprised scenes.
 

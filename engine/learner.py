@@ -23,7 +23,7 @@ from typing import Any
 
 from sbl_lang.terms import Atom, Clause, Goal, Record, Rule, Scene, Sequence, rule_shaped_advice
 
-from .analysis import causes, observation
+from .analysis import causes, observation, strongest
 from .compare import DEFAULT_TOLERANCES, SceneDict, Tolerances, scene_dict
 from .creation import create
 from .cycle import Cycle
@@ -45,7 +45,11 @@ class LearnerConfig:
     in a row in which the rules of a feature fail); ``revise_advice`` lets
     surprises split, refine and reject advice rules like learned ones;
     ``create_when_general`` is §4.2.1's "safe practice" of also creating rules
-    when every rule that predicted was still general.
+    when every rule that predicted was still general. ``max_causes`` keeps
+    only the strongest causes of a surprise (by tier, then by how much the
+    feature differs): ``None`` is the paper's one pair for every cause; a
+    number bounds how many alternative pairs one surprise makes, which keeps
+    a life-long run in a world tractable (docs/engine.md).
     """
 
     tolerances: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_TOLERANCES))
@@ -53,11 +57,14 @@ class LearnerConfig:
     fail_limit: int = 3
     revise_advice: bool = False
     create_when_general: bool = True
+    max_causes: int | None = None
 
     def __post_init__(self) -> None:
         Tolerances(self.tolerances, self.default_tolerance)  # validates
         if not isinstance(self.fail_limit, int) or self.fail_limit < 1:
             raise ValueError(f"fail_limit must be a whole number of at least 1, not {self.fail_limit!r}")
+        if self.max_causes is not None and (not isinstance(self.max_causes, int) or self.max_causes < 1):
+            raise ValueError(f"max_causes must be a whole number of at least 1, not {self.max_causes!r}")
 
 
 @dataclass(frozen=True)
@@ -240,6 +247,8 @@ class Learner:
             else:
                 analysis = causes(model.scene_dict(r.base[0]), bd, r.objects(), action,
                                   model.tol, table)
+                if cfg.max_causes is not None:
+                    analysis = strongest(analysis, model.scene_dict(r.base[0]), bd, cfg.max_causes)
                 found_tier, found = analysis.tier, tuple(c.atom for c in analysis.causes)
                 if not analysis.causes:
                     result = "unexplained"
@@ -306,7 +315,7 @@ class Learner:
         weight) joins the rules; a goal joins (or replaces the goal of the same
         name in) the goals; a scene joins the scene store; a ``tolerance``
         record sets tolerances. A rule equal to an active, rejected or trace
-        rule is not added (a ``duplicate`` event says which).
+        rule is not added (a ``duplicate`` event says which); advice always is.
         """
         model = self.model
         if isinstance(statement, Rule):
@@ -350,7 +359,9 @@ class Learner:
         model = self.model
         if model.taken(rule.name):
             raise ModelError(f"a rule named {rule.name} already exists")
-        if rule.status in ("active", "rejected", "trace", "advice"):
+        if rule.status in ("active", "rejected", "trace"):
+            # advice is a different thing from a learned rule with the same content: it
+            # carries a weight, so a learned rule never keeps it out (nor it a learned one)
             same = model.find_equal(rule.condition, rule.action, rule.prediction)
             if same is not None:
                 return [Duplicate(self.step, rule.name, same)]

@@ -78,7 +78,7 @@ def dumps(learner: Learner) -> str:
             _f("revise_advice", _yes(cfg.revise_advice)),
             _f("create_when_general", _yes(cfg.create_when_general)),
             _f("default_tolerance", model.tol.default),
-        )),
+        ) + ((_f("max_causes", cfg.max_causes),) if cfg.max_causes is not None else ())),
     ]
     tol = model.tol.values
     if tol:
@@ -300,6 +300,7 @@ def loads(text: str, source: str | None = None) -> Learner:
         fail_limit=rd.number(head, "fail_limit"),
         revise_advice=rd.yes(head, "revise_advice"),
         create_when_general=rd.yes(head, "create_when_general"),
+        max_causes=rd.number(head, "max_causes", required=False),
     )
     if cfg.fail_limit < 1:
         raise rd.fail("fail_limit must be at least 1", head.get("fail_limit"))
@@ -496,7 +497,7 @@ def state(learner: Learner) -> dict[str, Any]:
     return {
         "step": learner.step,
         "config": (learner.config.fail_limit, learner.config.revise_advice,
-                   learner.config.create_when_general),
+                   learner.config.create_when_general, learner.config.max_causes),
         "tolerances": (m.tol.values, m.tol.default),
         "names": (dict(m.prefixes), dict(m.counters)),
         "rules": [(r.rule, r.stem, r.phi, r.p0, r.feature, r.base, r.surprise, r.weight, r.fired,

@@ -115,6 +115,11 @@ class ScriptedWorld:
         return self._state
 
     @property
+    def goal_states(self) -> tuple[str, ...]:
+        """The states where the goal signal is on now (they move with 'move goal to')."""
+        return tuple(sorted(self._goals))
+
+    @property
     def scene(self) -> Scene | None:
         return self._scene
 

@@ -1,0 +1,186 @@
+"""The dynamic list of goal scenes for a hidden goal (SPEC M11, paper §4.6).
+
+While the robot is on the hidden goal it records what it sees as goal scenes,
+one per kind of view (a scene is added only if no similar one is listed);
+meeting a similar scene on the goal counts a success, reaching a listed scene
+without the goal signal counts a failure. The agent tracks the scene with the
+best success ratio; when every listed scene has been tried in vain it
+concludes that the goal moved. Pure: no world, no randomness.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+from sbl_lang.terms import Goal, Percept, Scene
+
+
+@dataclass(frozen=True)
+class Similarity:
+    """When a scene counts as the same view as a goal scene.
+
+    Sizes and scalar values compare relatively, locations absolutely (in
+    pixels); an object present in one and not the other makes them different.
+    """
+
+    size_rel: float = 0.35
+    value_rel: float = 0.25
+    value_abs: float = 4.0
+    xy_abs: float = 14.0
+
+    def close(self, attr: str, a: float, b: float) -> bool:
+        if attr in ("x", "y"):
+            return abs(a - b) <= self.xy_abs
+        if attr == "size":
+            return abs(a - b) <= self.size_rel * max(abs(a), abs(b), 1.0)
+        return abs(a - b) <= max(self.value_abs, self.value_rel * max(abs(a), abs(b)))
+
+
+@dataclass(frozen=True)
+class GoalEvent:
+    """What happened to the goal list, for the event log."""
+
+    kind: str  # goal-added | goal-success | goal-failure | goal-moved | goal-tracking
+    goal: str | None
+    step: int
+    detail: str = ""
+
+    def describe(self) -> str:
+        who = f" {self.goal}" if self.goal else ""
+        return f"step {self.step}  {self.kind}{who}  {self.detail}".rstrip()
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "goal": self.goal, "step": self.step, "detail": self.detail}
+
+
+def success_ratio(g: Goal) -> float:
+    """Laplace-smoothed ratio of successes, so a new scene (1 success) beats a scene that failed."""
+    return (g.successes + 1) / (g.successes + g.failures + 2)
+
+
+@dataclass
+class GoalList:
+    """The agent's goal scenes; ``goals`` is the learner model's list, edited in place.
+
+    ``features`` says which object attributes take part in similarity (the
+    agent passes the relevant ones, so a random sensor cannot make every view
+    look new).
+    """
+
+    goals: list[Goal]
+    similarity: Similarity = field(default_factory=Similarity)
+    features: Callable[[str, str], bool] = lambda obj, attr: True
+    tried: set[str] = field(default_factory=set)
+    failed: set[str] = field(default_factory=set)
+    moved: bool = False
+    current: str | None = None
+
+    # ---- similarity
+    def _view(self, percepts: Iterable[Percept]) -> dict[str, dict[str, float]]:
+        out: dict[str, dict[str, float]] = {}
+        for p in percepts:
+            attrs = {k: float(v) for k, v in p.attrs if self.features(p.name, k)}
+            if attrs or self.features(p.name, "exists"):
+                out[p.name] = attrs
+        return out
+
+    def similar(self, scene: Scene, goal: Goal) -> bool:
+        a, b = self._view(scene.percepts), self._view(goal.percepts)
+        if set(a) != set(b):
+            return False
+        for obj, attrs in b.items():
+            for attr, v in attrs.items():
+                w = a[obj].get(attr)
+                if w is not None and not self.similarity.close(attr, w, v):
+                    return False
+        return True
+
+    def find_similar(self, scene: Scene) -> Goal | None:
+        for g in self.goals:
+            if self.similar(scene, g):
+                return g
+        return None
+
+    # ---- updates
+    def _replace(self, old: Goal, new: Goal) -> None:
+        self.goals[self.goals.index(old)] = new
+
+    def _new_name(self) -> str:
+        used = {g.name for g in self.goals}
+        k = len(self.goals) + 1
+        while f"g{k}" in used:
+            k += 1
+        return f"g{k}"
+
+    def on_goal(self, scene: Scene, step: int) -> GoalEvent:
+        """The goal signal is on in this scene: add it or count a success."""
+        self.moved = False
+        self.tried.clear()
+        self.failed.clear()
+        g = self.find_similar(scene)
+        if g is None:
+            name = self._new_name()
+            self.goals.append(Goal(name, scene.percepts, 1, 0))
+            return GoalEvent("goal-added", name, step, f"{len(self.goals)} goal scenes")
+        new = Goal(g.name, g.percepts, g.successes + 1, g.failures)
+        self._replace(g, new)
+        return GoalEvent("goal-success", g.name, step, f"successes {new.successes} failures {new.failures}")
+
+    def on_reached_without_goal(self, name: str, step: int) -> list[GoalEvent]:
+        """A tracked goal scene was reached but no goal signal came: a failure."""
+        out: list[GoalEvent] = []
+        for g in self.goals:
+            if g.name == name:
+                new = Goal(g.name, g.percepts, g.successes, g.failures + 1)
+                self._replace(g, new)
+                out.append(GoalEvent("goal-failure", name, step, f"successes {new.successes} failures {new.failures}"))
+                break
+        self.tried.add(name)
+        self.failed.add(name)
+        if self.current == name:
+            self.current = None
+        if self.goals and all(g.name in self.failed for g in self.goals):
+            out.append(self._conclude_moved(step))
+        return out
+
+    def _conclude_moved(self, step: int) -> GoalEvent:
+        """Every listed scene was tried in vain: the goal moved.
+
+        The goal is elsewhere now, so no listed scene may outrank a scene found
+        after the move: each gets at least as many failures as successes.
+        """
+        self.moved = True
+        for i, g in enumerate(self.goals):
+            if g.failures < g.successes:
+                self.goals[i] = Goal(g.name, g.percepts, g.successes, g.successes)
+        return GoalEvent("goal-moved", None, step, f"all {len(self.goals)} goal scenes tried in vain")
+
+    def give_up(self, name: str, step: int) -> list[GoalEvent]:
+        """A goal scene the planner could not reach in its budget counts as tried, not failed."""
+        self.tried.add(name)
+        if self.current == name:
+            self.current = None
+        if self.goals and all(g.name in self.tried for g in self.goals):
+            return [self._conclude_moved(step)]
+        return []
+
+    def best(self) -> Goal | None:
+        """The untried goal scene with the best success ratio (ties: more successes, then name).
+
+        """
+        candidates = [g for g in self.goals if g.name not in self.tried]
+        if not candidates or self.moved:
+            return None
+        return max(candidates, key=lambda g: (success_ratio(g), g.successes, _neg_name(g.name)))
+
+    def get(self, name: str) -> Goal | None:
+        for g in self.goals:
+            if g.name == name:
+                return g
+        return None
+
+
+def _neg_name(name: str) -> tuple:
+    # earlier names win ties: compare by negative codepoints
+    return tuple(-ord(c) for c in name)

@@ -1,0 +1,280 @@
+"""The places the agent has seen and the actions that lead between them.
+
+The learned rules say *what* an action does to each feature; planning a route
+to a goal scene also needs to know *where* an action leads, several actions
+ahead, which a greedy descent on scene differences does poorly (a robot that
+must turn away from a wall to reach it has to get farther before it gets
+closer). So the agent also abstracts its experience into places: each scene
+it perceives joins the first known place whose first scene looks like it (the
+planner's scene distance below ``radius``), or founds a new place; each action
+adds an edge from the place before to the place after. A plan is then a
+shortest path in actions from the current place to a place of the goal scene
+(goal regression over place transitions), replanned after every action.
+
+Scenes become vectors once (log sizes, locations and values per object,
+presence as a mask), so matching a scene against every place is one numpy
+expression.
+"""
+
+from __future__ import annotations
+
+import math
+import heapq
+from collections import Counter, deque
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+import numpy as np
+
+from sbl_lang.terms import Scene
+
+ATTRS = ("size", "x", "y", "value")
+
+
+@dataclass
+class PlaceGraph:
+    """Places (clusters of similar scenes) and the action edges between them.
+
+    ``radius`` is the scene distance within which a scene belongs to a place;
+    ``features(obj, attr)`` says which features count (the relevant ones).
+    """
+
+    radius: float = 0.35
+    presence: float = 1.0
+    unreliability: float = 1.0
+    width: float = 160.0
+    height: float = 120.0
+    features: Callable[[str, str], bool] = lambda obj, attr: True
+    objects: list[str] = field(default_factory=list)
+    _present: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
+    _vals: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, len(ATTRS))))
+    edges: dict[tuple[int, str], Counter] = field(default_factory=dict)
+    visits: list[int] = field(default_factory=list)
+    #: how many of the latest outcomes of an action from a place are kept: a world
+    #: that changes (two actions swapped) is believed after a few contradictions
+    memory: int = 4
+    #: how much farther than the nearest place a place may be and still vote
+    slack: float = 0.08
+    _recent: dict = field(default_factory=dict)
+    _version: int = 0
+    _steps: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return self._present.shape[0]
+
+    # ---- vectors
+    def _grow(self, names: Iterable[str]) -> None:
+        new = [n for n in names if n not in self.objects]
+        if not new:
+            return
+        self.objects.extend(new)
+        k = len(new)
+        n = len(self)
+        old = len(self.objects) - k
+        self._present = np.concatenate(
+            [self._present.reshape(n, old), np.zeros((n, k), dtype=bool)], axis=1)
+        self._vals = np.concatenate(
+            [self._vals.reshape(n, old, len(ATTRS)), np.full((n, k, len(ATTRS)), np.nan)], axis=1)
+
+    def vector(self, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+        self._grow(p.name for p in scene.percepts)
+        m = len(self.objects)
+        present = np.zeros(m, dtype=bool)
+        vals = np.full((m, len(ATTRS)), np.nan)
+        for p in scene.percepts:
+            i = self.objects.index(p.name)
+            present[i] = True
+            for k, v in p.attrs:
+                if k in ATTRS:
+                    j = ATTRS.index(k)
+                    vals[i, j] = _scale(k, float(v), self.width, self.height)
+        return present, vals
+
+    def _mask(self) -> tuple[np.ndarray, np.ndarray]:
+        """Which objects and which of their attributes count (relevance may change)."""
+        obj = np.array([self.features(o, "exists") or any(self.features(o, a) for a in ATTRS)
+                        for o in self.objects], dtype=bool)
+        att = np.array([[self.features(o, a) for a in ATTRS] for o in self.objects], dtype=bool)
+        return obj, att.reshape(len(self.objects), len(ATTRS))
+
+    def distances(self, present: np.ndarray, vals: np.ndarray) -> np.ndarray:
+        """The scene distance from one vector to every place's first scene."""
+        if len(self) == 0:
+            return np.zeros(0)
+        m = len(self.objects)
+        present = np.pad(present, (0, m - present.shape[0]))
+        vals = np.pad(vals, ((0, m - vals.shape[0]), (0, 0)), constant_values=np.nan)
+        obj, att = self._mask()
+        P, V = self._present, self._vals
+        mismatch = (P != present[None, :]) & obj[None, :]
+        d = self.presence * mismatch.sum(axis=1)
+        both = P & present[None, :] & obj[None, :]
+        diff = np.abs(V - vals[None, :, :])
+        diff = np.where(both[:, :, None] & att[None, :, :] & ~np.isnan(diff), diff, 0.0)
+        return d + diff.sum(axis=(1, 2))
+
+    # ---- learning
+    def place_of(self, scene: Scene, create: bool = True) -> int | None:
+        present, vals = self.vector(scene)
+        d = self.distances(present, vals)
+        if d.size and d.min() <= self.radius:
+            return int(d.argmin())
+        if not create:
+            return None
+        m = len(self.objects)
+        n = len(self)
+        self._present = np.vstack([self._present.reshape(n, m), present[None, :]])
+        self._vals = np.concatenate([self._vals.reshape(n, m, len(ATTRS)), vals[None, :, :]], axis=0)
+        self.visits.append(0)
+        return len(self) - 1
+
+    def add(self, before: Scene, action: str, after: Scene) -> tuple[int, int]:
+        """Learn one transition: the places of both scenes and the edge between them."""
+        p = self.place_of(before)
+        q = self.place_of(after)
+        assert p is not None and q is not None
+        seen = self._recent.setdefault((p, action), deque(maxlen=self.memory))
+        seen.append(q)
+        self.edges[(p, action)] = Counter(seen)
+        self.visits[q] += 1
+        self._version += 1
+        return p, q
+
+    def near(self, scene: Scene, radius: float) -> list[int]:
+        """The places whose first scene is within ``radius`` of a scene, nearest first."""
+        present, vals = self.vector(scene)
+        d = self.distances(present, vals)
+        idx = np.nonzero(d <= radius)[0]
+        return [int(i) for i in idx[np.argsort(d[idx], kind="stable")]]
+
+    # ---- planning
+    def route(
+        self, start: int, goals: set[int], actions: Iterable[str], allowed: Callable[[int, str], bool] | None = None
+    ) -> list[str] | None:
+        """The cheapest action sequence from ``start`` to a goal place.
+
+        Each step costs one action plus ``-log`` of how often that action led
+        from that place to that next place, so routes keep to the transitions
+        that have been reliable (noise and places that look alike make others).
+        """
+        if start in goals:
+            return []
+        actions = tuple(actions)
+        best = {start: 0.0}
+        prev: dict[int, tuple[int, str]] = {}
+        heap: list[tuple[float, int, int]] = [(0.0, 0, start)]
+        tick = 0
+        while heap:
+            cost, _, p = heapq.heappop(heap)
+            if cost > best.get(p, math.inf):
+                continue
+            if p in goals:
+                path = []
+                q = p
+                while q != start:
+                    q, a2 = prev[q]
+                    path.append(a2)
+                return path[::-1]
+            for a in actions:
+                if allowed is not None and not allowed(p, a):
+                    continue
+                out = self.edges.get((p, a))
+                if not out:
+                    continue
+                total = sum(out.values())
+                for q, n in out.items():
+                    c = cost + 1.0 + self.unreliability * -math.log(n / total)
+                    if c < best.get(q, math.inf) - 1e-12:
+                        best[q] = c
+                        prev[q] = (p, a)
+                        tick += 1
+                        heapq.heappush(heap, (c, tick, q))
+        return None
+
+
+    # ---- regression from the goal
+    def steps_to(self, targets: set[int]) -> dict[int, float]:
+        """Backward from the goal places: the expected cost of reaching them from every place.
+
+        Dijkstra over the reversed edges; a step costs one action plus ``-log`` of
+        how often it led where it is taken to lead.
+        """
+        key = (frozenset(targets), self._version)
+        hit = self._steps.get(key)
+        if hit is not None:
+            return hit
+        into: dict[int, list[tuple[int, float]]] = {}
+        for (p, a), out in self.edges.items():
+            total = sum(out.values())
+            for q, n in out.items():
+                into.setdefault(q, []).append((p, 1.0 + self.unreliability * -math.log(n / total)))
+        dist = {t: 0.0 for t in targets}
+        heap = [(0.0, t) for t in sorted(targets)]
+        heapq.heapify(heap)
+        while heap:
+            c, q = heapq.heappop(heap)
+            if c > dist.get(q, math.inf):
+                continue
+            for p, w in into.get(q, ()):
+                if c + w < dist.get(p, math.inf) - 1e-12:
+                    dist[p] = c + w
+                    heapq.heappush(heap, (c + w, p))
+        if len(self._steps) > 16:
+            self._steps.clear()
+        self._steps[key] = dist
+        return dist
+
+    def best_action(
+        self, scene: Scene, targets: set[int], actions: Iterable[str], neighbours: int = 5,
+        reach: float = 1.0, allowed: Callable[[str], bool] | None = None,
+    ) -> tuple[str, float] | None:
+        """Greedy step towards the goal places, generalised over the places that look like here.
+
+        The nearest known places (up to ``neighbours`` of them, within ``reach``
+        and no more than ``slack`` farther than the nearest) vote, by how much
+        they look like the current scene, for the action whose known outcomes
+        from them are closest to the goal. Returns the action and its
+        expected cost to the goal, or None when no known place near here leads there.
+        """
+        if not targets or len(self) == 0:
+            return None
+        dist = self.steps_to(targets)
+        present, vals = self.vector(scene)
+        d = self.distances(present, vals)
+        order = np.argsort(d, kind="stable")[:neighbours]
+        scores: dict[str, list[float]] = {}
+        nearest = float(d[order[0]]) if len(order) else math.inf
+        for i in order:
+            i = int(i)
+            if d[i] > reach or d[i] > nearest + self.slack:
+                break
+            w = math.exp(-d[i] / 0.1)
+            if i in targets:
+                return None  # here already, as far as the places tell
+            for a in actions:
+                if allowed is not None and not allowed(a):
+                    continue
+                out = self.edges.get((i, a))
+                if not out:
+                    continue
+                total = sum(out.values())
+                exp = sum(n / total * dist.get(q, math.inf) for q, n in out.items())
+                if math.isinf(exp):
+                    continue
+                acc = scores.setdefault(a, [0.0, 0.0])
+                acc[0] += w * (1.0 + exp)
+                acc[1] += w
+        if not scores:
+            return None
+        best = min(scores, key=lambda a: (scores[a][0] / scores[a][1], tuple(actions).index(a)))
+        return best, scores[best][0] / scores[best][1]
+
+
+def _scale(attr: str, v: float, width: float, height: float) -> float:
+    if attr == "size":
+        return math.log(max(v, 0.0) + 50.0) / 2.0
+    if attr == "x":
+        return v / width
+    if attr == "y":
+        return v / height
+    return v / 200.0

@@ -1,0 +1,109 @@
+"""``sbl demo``: the paper's fixed-platform water maze (E5) on the built-in arena, in a few minutes."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "demo",
+        help="watch SBL learn the water maze from nothing (the main job; a few minutes)",
+        description=(
+            "Run the paper's fixed-platform water maze (experiment E5, §5.3) in the built-in "
+            "arena: 9 trials, the start moved at trials 1, 4 and 7, 10 random actions after "
+            "each success. The robot knows nothing at first: trial 1 finds the hidden platform "
+            "by exploration while SBL learns its rules; later trials track the goal scenes it "
+            "recorded. At the end: a table of actions per trial against the oracle's fewest "
+            "actions, and in the output folder an overhead picture of every trial "
+            "(trial_01.png ...), a plot of actions per trial (actions.png), the learned model, "
+            "the event log and trials.csv."
+        ),
+        epilog="example: sbl demo --seed 2 --out my-demo",
+    )
+    p.add_argument("--out", default="sbl-demo", metavar="DIR", help="output folder (default: sbl-demo)")
+    p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the run (default 1)")
+    p.add_argument("--trials", type=int, default=9, metavar="N", help="number of trials (default 9)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def actions_plot(trials, path: Path) -> None:
+    """Actions per trial against the oracle, as a PNG."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sbl_lang.files import write_bytes_atomic
+
+    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=100)
+    xs = [t.trial for t in trials]
+    ax.plot(xs, [t.actions for t in trials], "o-", label="SBL agent")
+    ax.plot(xs, [t.oracle if t.oracle is not None else float("nan") for t in trials], "s--",
+            label="oracle (fewest nominal actions)")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("actions to the platform")
+    ax.set_yscale("log")
+    ax.set_xticks(xs)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    ax.set_title("Water maze, fixed platform (E5)")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    write_bytes_atomic(path, buf.getvalue())
+
+
+def run(args: argparse.Namespace) -> int:
+    from engine.agent import Agent, AgentConfig
+    from engine.cli import UsageError
+    from engine.cli.run import make_learner, progress_bar, print_summary, trial_table
+    from engine.experiments import EventLog, OutputError, prepare_output
+    from engine.experiments import run as run_agent
+    from worlds import load_world
+
+    if args.trials < 1:
+        raise UsageError(f"--trials must be at least 1, not {args.trials}")
+    try:
+        out = prepare_output(args.out)
+    except OutputError as e:
+        raise UsageError(str(e)) from None
+    world = load_world(None)
+    learner = make_learner(world, None)
+    log = EventLog(out / "events.jsonl")
+    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=log)
+    print(f"SBL in the water maze ({world.name}): {args.trials} trials, seed {args.seed}; "
+          f"the robot starts knowing nothing.", flush=True)
+    bar = progress_bar(args.trials, "trial", args.quiet)
+
+    def on_step(rec):
+        bar.set_postfix_str(f"trial {rec.trial} step {rec.step} rules {len(learner.model.rules('active'))}",
+                            refresh=False)
+
+    def on_trial(rec):
+        bar.update(1)
+        if args.quiet:
+            return
+        bar.write(f"trial {rec.trial}: {'reached the platform' if rec.reached else 'gave up'} "
+                  f"in {rec.actions} actions (oracle {rec.oracle})")
+
+    try:
+        result = run_agent(agent, trials=args.trials, out=out, log=log, progress=on_step, on_trial=on_trial)
+    finally:
+        bar.close()
+    if result.trials:
+        actions_plot(result.trials, out / "actions.png")
+    print(trial_table(result.trials))
+    print_summary(result.summary)
+    print(f"pictures and files in {out}/: trial_01.png ... (overhead paths), actions.png, model.sbl, "
+          f"events.jsonl, trials.csv")
+    if result.interrupted:
+        print("interrupted: what was learned so far is saved in " + str(out / "model.sbl"), file=sys.stderr)
+        return 130
+    return 0

@@ -1,0 +1,235 @@
+"""``sbl run``: the SBL life cycle in a world, with a progress bar, a summary and output files."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+DEFAULT_TRIALS = 9
+DEFAULT_STEPS = 500
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "run",
+        help="run the SBL agent in a world (default: the built-in water maze)",
+        description=(
+            "Run the SBL life cycle -- choose an action (planned towards a goal scene, else "
+            "exploratory), predict, act, observe, detect surprises, analyse, adapt -- in WORLD "
+            "(an arena script or a scripted world; without WORLD, the built-in water maze). "
+            "Trials follow the world's 'at trial N' events: a trial ends when the robot reaches "
+            "the hidden goal, then it takes 10 random actions to gather goal scenes. The run "
+            "ends with a summary; with --out DIR, DIR receives model.sbl, events.jsonl (one JSON "
+            "object per event, with step and trial), trials.csv and an overhead picture of each "
+            "trial. Ctrl-C stops the run and saves what was learned so far."
+        ),
+        epilog=(
+            "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
+            "  sbl run examples/worlds/water_maze_moved.sbl --trials 9 --out runs/e6\n"
+            "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("world", nargs="?", metavar="WORLD", help="arena script or scripted world (.sbl)")
+    length = p.add_mutually_exclusive_group()
+    length.add_argument("--steps", type=_positive, metavar="N", help="run N actions")
+    length.add_argument("--trials", type=_positive, metavar="N",
+                        help=f"run N trials (default: {DEFAULT_TRIALS} when the world has a goal, "
+                             f"else --steps {DEFAULT_STEPS})")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the run (default 0)")
+    p.add_argument("--advice", nargs="+", default=[], metavar="FILE", help="advice files to load")
+    p.add_argument("--sequence", nargs="+", default=[], metavar="FILE",
+                   help="plans, explorations, experiments and examples to execute first")
+    p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
+    p.add_argument("--save", metavar="OUT", help="save the learned model to OUT")
+    p.add_argument("--out", metavar="DIR", help="folder for model, event log, trials.csv, pictures")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {n}")
+    return n
+
+
+def make_learner(world: Any, model: str | None) -> Any:
+    from engine import Learner
+    from engine.agent.life import learner_config_for
+
+    if model:
+        return Learner.load(model)
+    return Learner(learner_config_for(world))
+
+
+def load_advice(paths: list[str], world: Any, learner: Any) -> int:
+    """Add every advice statement of the files to the learner; check its actions exist."""
+    from sbl_lang import load, read_source
+    from sbl_lang.errors import SblSyntaxError, diagnostic_at
+    from sbl_lang.terms import Rule, Sequence
+
+    n = 0
+    actions = set(world.actions)
+    for path in paths:
+        doc = load(path)
+        text = read_source(path)
+        for st in doc.statements:
+            if isinstance(st, Sequence) and st.kind == "advice":
+                for step in st.steps:
+                    if step.action not in actions:
+                        sp = step.span
+                        raise SblSyntaxError(diagnostic_at(
+                            f"unknown action '{step.action}' in advice '{st.name}'; the world offers "
+                            + ", ".join(sorted(actions)),
+                            text, path, sp.line if sp else 1, sp.column if sp else 1))
+                if not st.is_rule_shaped:
+                    sp = st.span
+                    raise SblSyntaxError(diagnostic_at(
+                        f"advice '{st.name}' must be one rule (condition -> action -> prediction) to "
+                        "go into the model", text, path, sp.line if sp else 1, sp.column if sp else 1))
+                learner.add(st)
+                n += 1
+            elif isinstance(st, Rule):
+                learner.add(st)
+                n += 1
+            else:
+                sp = getattr(st, "span", None)
+                raise SblSyntaxError(diagnostic_at(
+                    "an advice file holds advice (advice WEIGHT NAME: condition -> action -> "
+                    "prediction.) and rules, not this statement", text, path,
+                    sp.line if sp else 1, sp.column if sp else 1))
+    return n
+
+
+def load_sequences(paths: list[str], world: Any) -> list[tuple[Any, dict]]:
+    from sbl_lang import load, read_source
+    from sbl_lang.errors import SblSyntaxError, diagnostic_at
+    from sbl_lang.terms import Scene, SceneRef, Sequence
+
+    out = []
+    actions = set(world.actions)
+    spec = getattr(world, "spec", None)
+    known = {n: Scene(n, ps) for n, ps in getattr(spec, "scenes", {}).items()}
+    for path in paths:
+        doc = load(path)
+        text = read_source(path)
+        scenes = {**known, **doc.scenes}
+        for st in doc.of(Sequence):
+            if st.kind == "advice":
+                continue
+            for step in st.steps:
+                if step.action not in actions:
+                    sp = step.span
+                    raise SblSyntaxError(diagnostic_at(
+                        f"unknown action '{step.action}' in {st.kind} '{st.name}'; the world offers "
+                        + ", ".join(sorted(actions)), text, path, sp.line if sp else 1, sp.column if sp else 1))
+            for ref in [st.start] + [step.expect for step in st.steps]:
+                if isinstance(ref, SceneRef) and ref.name not in scenes:
+                    sp = ref.span
+                    raise SblSyntaxError(diagnostic_at(
+                        f"unknown scene '{ref.name}' in {st.kind} '{st.name}' (not in this file nor in "
+                        "the world)", text, path, sp.line if sp else 1, sp.column if sp else 1))
+            out.append((st, scenes))
+    return out
+
+
+def progress_bar(total: int, unit: str, quiet: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit=unit, disable=quiet or None, file=sys.stderr, dynamic_ncols=True,
+                leave=False)
+
+
+def print_summary(summary: dict, out=None) -> None:
+    out = out if out is not None else sys.stdout
+    width = max(len(k) for k in summary)
+    for k, v in summary.items():
+        print(f"  {k:<{width}}  {v}", file=out)
+
+
+def run(args: argparse.Namespace) -> int:
+    from engine.cli import UsageError
+    from engine.agent import Agent, AgentConfig
+    from engine.agent.sequences import SequenceError, run_sequence
+    from engine.experiments import EventLog, OutputError, check_writable_file, prepare_output
+    from engine.experiments import run as run_agent
+    from worlds import load_world
+
+    # everything is checked before the run starts: nothing is written on bad input
+    world = load_world(args.world)
+    learner = make_learner(world, args.model)
+    load_advice(args.advice, world, learner)
+    sequences = load_sequences(args.sequence, world)
+    try:
+        out = prepare_output(args.out) if args.out else None
+        save = check_writable_file(args.save) if args.save else None
+    except OutputError as e:
+        raise UsageError(str(e)) from None
+    has_goal = world.reset(seed=args.seed) is not None and world.oracle() is not None
+    trials, steps = args.trials, args.steps
+    if trials is None and steps is None and sequences:
+        steps = 0  # only the sequences
+    elif trials is None and steps is None:
+        if has_goal:
+            trials = DEFAULT_TRIALS
+        else:
+            steps = DEFAULT_STEPS
+    log = EventLog(out / "events.jsonl" if out is not None else None)
+    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=log)
+    agent.start(args.seed)
+    for seq, scenes in sequences:
+        try:
+            res = run_sequence(seq, agent, scenes)
+        except SequenceError as e:
+            log.discard()
+            raise UsageError(str(e)) from None
+        print(res.describe())
+    bar = progress_bar(trials if trials is not None else steps, "trial" if trials is not None else "step",
+                       args.quiet or steps == 0)
+    def on_step(rec):
+        if steps is not None:
+            bar.update(1)
+        bar.set_postfix_str(f"trial {rec.trial} step {rec.step} rules {len(learner.model.rules('active'))}",
+                            refresh=False)
+
+    def on_trial(rec):
+        if trials is not None:
+            bar.update(1)
+
+    try:
+        result = run_agent(agent, steps=steps, trials=trials, out=out, save=save, log=log,
+                           progress=on_step, on_trial=on_trial)
+    finally:
+        bar.close()
+    print(f"{world.name}: {'interrupted after' if result.interrupted else 'ran'} "
+          f"{result.summary['actions']} actions in {len(result.trials)} trial(s)")
+    print_summary(result.summary)
+    if result.trials and has_goal:
+        print(trial_table(result.trials))
+    for p in result.files:
+        print(f"wrote {p}")
+    if result.interrupted:
+        if not result.files:
+            p = Path("sbl-interrupted.sbl")
+            from sbl_lang.files import write_atomic
+
+            write_atomic(p, learner.dumps())
+            print(f"wrote {p}")
+        print("interrupted: what was learned so far is saved", file=sys.stderr)
+        return 130
+    return 0
+
+
+def trial_table(trials) -> str:
+    lines = [f"  {'trial':>5}  {'actions':>7}  {'oracle':>6}  {'ratio':>5}  reached  start"]
+    for t in trials:
+        ratio = f"{t.actions / t.oracle:.1f}" if t.oracle else "-"
+        lines.append(f"  {t.trial:>5}  {t.actions:>7}  {str(t.oracle if t.oracle is not None else '-'):>6}  "
+                     f"{ratio:>5}  {'yes' if t.reached else 'no ':<7}  {t.start}")
+    return "\n".join(lines)

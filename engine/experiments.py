@@ -1,0 +1,188 @@
+"""Runs of the agent that leave files behind: the model, the event log, trials.csv, pictures.
+
+This is a face of the engine (like the cli and the repl): it ties an agent to
+a world and to the file system. Every file is written atomically; the event
+log is streamed to a temporary file and renamed into place when the run ends
+(or is interrupted), so an output folder never holds half a file.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from sbl_lang.files import write_atomic, write_bytes_atomic
+
+from .agent import Agent, StepRecord, TrialRecord
+
+
+class OutputError(ValueError):
+    """An output folder that cannot be written."""
+
+
+def prepare_output(path: str | Path) -> Path:
+    """Make sure ``path`` is a folder we can write in, before the run starts."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"{p}: exists and is not a folder")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".sbl-probe-", dir=p)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise OutputError(f"{p}: cannot write there ({e.strerror or e})") from None
+    return p
+
+
+def check_writable_file(path: str | Path) -> Path:
+    """The folder of ``path`` must exist and be writable; ``path`` must not be a folder."""
+    p = Path(path)
+    if p.is_dir():
+        raise OutputError(f"{p}: is a folder, not a file")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError(f"{p}: the folder {parent} does not exist")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".sbl-probe-", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise OutputError(f"{p}: cannot write there ({e.strerror or e})") from None
+    return p
+
+
+class EventLog:
+    """JSON lines, one object per event, streamed to a temporary file beside the target."""
+
+    def __init__(self, path: Path | None) -> None:
+        self.path = path
+        self.count = 0
+        self._f: io.TextIOWrapper | None = None
+        self._tmp: str | None = None
+        if path is not None:
+            fd, self._tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            self._f = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+
+    def __call__(self, record: dict) -> None:
+        self.count += 1
+        if self._f is not None:
+            self._f.write(json.dumps(record, sort_keys=True, separators=(",", ":")) + "\n")
+
+    def close(self) -> None:
+        if self._f is not None and self._tmp is not None and self.path is not None:
+            self._f.close()
+            os.chmod(self._tmp, 0o644)
+            os.replace(self._tmp, self.path)
+            self._f = None
+
+    def discard(self) -> None:
+        if self._f is not None and self._tmp is not None:
+            self._f.close()
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._f = None
+
+
+TRIAL_FIELDS = ("trial", "start", "platform", "actions", "oracle", "reached")
+
+
+def trials_csv(trials: list[TrialRecord]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(TRIAL_FIELDS)
+    for t in trials:
+        w.writerow([t.trial, t.start, t.platform, t.actions, "" if t.oracle is None else t.oracle,
+                    "yes" if t.reached else "no"])
+    return buf.getvalue()
+
+
+def png_bytes(image: Any) -> bytes:
+    import cv2
+
+    ok, buf = cv2.imencode(".png", image[:, :, ::-1])  # RGB -> BGR for opencv
+    if not ok:  # pragma: no cover - opencv encodes any uint8 image
+        raise OutputError("could not encode the picture as PNG")
+    return buf.tobytes()
+
+
+@dataclass
+class RunResult:
+    trials: list[TrialRecord]
+    summary: dict[str, Any]
+    files: list[Path]
+    interrupted: bool = False
+
+
+def run(
+    agent: Agent,
+    *,
+    steps: int | None = None,
+    trials: int | None = None,
+    out: Path | None = None,
+    save: Path | None = None,
+    log: EventLog | None = None,
+    progress: Callable[[StepRecord], None] | None = None,
+    on_trial: Callable[[TrialRecord], None] | None = None,
+) -> RunResult:
+    """Run the agent and write what it learned. Ctrl-C stops the run and still saves."""
+    files: list[Path] = []
+    world = agent.world
+    overhead = "overhead" in getattr(world, "render_modes", ())
+    interrupted = False
+
+    def trial_done(rec: TrialRecord) -> None:
+        if out is not None and overhead:
+            p = out / f"trial_{rec.trial:02d}.png"
+            write_bytes_atomic(p, png_bytes(world.render("overhead")))
+            files.append(p)
+        if on_trial:
+            on_trial(rec)
+
+    try:
+        if trials is not None:
+            if agent.scene is None:
+                agent.start()
+            for i in range(trials):
+                if i > 0:
+                    agent.next_trial()
+                rec = agent.run_trial(progress)
+                agent.trials.append(rec)
+                trial_done(rec)
+        else:
+            assert steps is not None
+            if agent.scene is None:
+                agent.start()
+            end = world.step + steps
+            while steps and world.step < end:
+                rec = agent.run_trial(progress, limit=end - world.step)
+                agent.trials.append(rec)
+                trial_done(rec)
+                if world.step >= end or not rec.reached:
+                    break
+                agent.next_trial()
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        text = agent.learner.dumps()
+        targets = [p for p in (save, out / "model.sbl" if out is not None else None) if p is not None]
+        for p in targets:
+            write_atomic(p, text)
+            files.append(p)
+        if log is not None:
+            log.close()
+            if log.path is not None:
+                files.append(log.path)
+        if out is not None:
+            p = out / "trials.csv"
+            write_atomic(p, trials_csv(agent.trials))
+            files.append(p)
+    return RunResult(agent.trials, agent.summary(), files, interrupted)

@@ -1,0 +1,75 @@
+"""The dynamic list of goal scenes (SPEC M11, paper §4.6), by hand-made scenes."""
+
+from __future__ import annotations
+
+import sbl_lang
+from engine.agent.goals import GoalList, Similarity, success_ratio
+from sbl_lang.terms import Goal
+
+SCENES = sbl_lang.loads(
+    """
+    scene corner: red(size=4000, x=40, y=50), green(size=3000, x=130, y=50), white(size=8000, x=80, y=100).
+    scene corner2: red(size=4200, x=44, y=52), green(size=2900, x=126, y=49), white(size=7900, x=82, y=100).
+    scene wall: red(size=9000, x=80, y=60), white(size=5000, x=80, y=100).
+    scene far: blue(size=1000, x=80, y=40), white(size=9000, x=80, y=95).
+    """
+).scenes
+
+
+def test_a_new_view_is_added_and_a_similar_one_counts_a_success():
+    gl = GoalList([])
+    ev = gl.on_goal(SCENES["corner"], step=5)
+    assert ev.kind == "goal-added" and ev.goal == "g1"
+    ev = gl.on_goal(SCENES["corner2"], step=6)  # the same view, a little noise
+    assert ev.kind == "goal-success" and ev.goal == "g1"
+    assert gl.goals[0].successes == 2
+    ev = gl.on_goal(SCENES["wall"], step=7)
+    assert ev.kind == "goal-added" and ev.goal == "g2"
+    assert [g.name for g in gl.goals] == ["g1", "g2"]
+
+
+def test_similarity_needs_the_same_objects_and_close_values():
+    gl = GoalList([])
+    g = Goal("g", SCENES["corner"].percepts)
+    assert gl.similar(SCENES["corner2"], g)
+    assert not gl.similar(SCENES["wall"], g)  # green missing
+    strict = GoalList([], Similarity(xy_abs=2.0))
+    assert not strict.similar(SCENES["corner2"], g)  # x differs by 4 pixels
+
+
+def test_best_ratio_is_tracked_and_failures_lower_it():
+    gl = GoalList([Goal("a", SCENES["corner"].percepts, 3, 0), Goal("b", SCENES["wall"].percepts, 1, 0)])
+    assert gl.best().name == "a"
+    for _ in range(4):
+        gl.on_reached_without_goal("a", step=1)
+        gl.tried.clear()
+    assert success_ratio(gl.get("a")) < success_ratio(gl.get("b"))
+    assert gl.best().name == "b"
+
+
+def test_every_scene_tried_in_vain_means_the_goal_moved():
+    gl = GoalList([Goal("a", SCENES["corner"].percepts, 5, 0), Goal("b", SCENES["wall"].percepts, 2, 0)])
+    events = gl.on_reached_without_goal("a", step=10)
+    assert [e.kind for e in events] == ["goal-failure"] and not gl.moved
+    assert gl.best().name == "b"  # a was tried in vain: the next best
+    events = gl.on_reached_without_goal("b", step=11)
+    assert [e.kind for e in events] == ["goal-failure", "goal-moved"]
+    assert gl.moved and gl.best() is None
+    # concluding 'moved' leaves no listed scene above a scene found after the move
+    assert all(success_ratio(g) <= 0.5 for g in gl.goals)
+    gl.on_goal(SCENES["far"], step=30)
+    assert not gl.moved
+    assert gl.best().name == "g3"
+
+
+def test_goal_scenes_are_kept_in_the_learners_model_and_saved():
+    from engine import Learner
+
+    learner = Learner()
+    gl = GoalList(learner.model.goals)
+    gl.on_goal(SCENES["corner"], step=1)
+    gl.on_goal(SCENES["corner2"], step=2)
+    text = learner.dumps()
+    again = Learner.loads(text)
+    assert again.model.goals == learner.model.goals
+    assert again.model.goals[0].successes == 2

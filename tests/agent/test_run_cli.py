@@ -1,0 +1,142 @@
+"""``sbl run`` and ``sbl demo``: outputs, determinism, bad input, Ctrl-C."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import sbl_lang
+from engine import Learner
+from engine.cli import main
+
+MAZE = "examples/worlds/grid_maze.sbl"
+
+
+def _run(args, capsys):
+    code = main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_run_writes_model_events_trials_and_prints_a_summary(tmp_path, capsys):
+    out = tmp_path / "out"
+    code, stdout, err = _run([ "run", MAZE, "--trials", "3", "--seed", "2", "--out", str(out), "-q"], capsys)
+    assert code == 0, err
+    for word in ("actions", "surprises", "active rules", "explored rules", "rejected rules",
+                 "relevance flags", "goal scenes", "trials"):
+        assert word in stdout
+    model = Learner.load(out / "model.sbl")
+    assert model.step > 0 and model.model.goals
+    lines = (out / "events.jsonl").read_text().splitlines()
+    records = [json.loads(x) for x in lines]
+    assert all("step" in r and "trial" in r and "kind" in r for r in records)
+    kinds = {r["kind"] for r in records}
+    assert {"action", "created", "goal-added", "trial-start", "trial-end"} <= kinds
+    rows = list(csv.DictReader((out / "trials.csv").open()))
+    assert [r["trial"] for r in rows] == ["1", "2", "3"]
+    assert set(rows[0]) == {"trial", "start", "platform", "actions", "oracle", "reached"}
+    assert all(r["reached"] == "yes" for r in rows)
+    assert rows[0]["platform"] == "c3_3e c3_3n c3_3s c3_3w"
+    assert not list(out.glob(".*tmp"))
+
+
+def test_the_same_seed_writes_the_same_model_and_event_log(tmp_path, capsys):
+    texts = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        assert _run(["run", MAZE, "--steps", "150", "--seed", "5", "--out", str(out), "-q"], capsys)[0] == 0
+        texts.append(((out / "model.sbl").read_bytes(), (out / "events.jsonl").read_bytes()))
+    assert texts[0] == texts[1]
+    out = tmp_path / "c"
+    _run(["run", MAZE, "--steps", "150", "--seed", "6", "--out", str(out), "-q"], capsys)
+    assert (out / "events.jsonl").read_bytes() != texts[0][1]
+
+
+def test_run_in_the_arena_writes_a_picture_per_trial(tmp_path, capsys):
+    out = tmp_path / "arena"
+    code, stdout, err = _run(["run", "--steps", "25", "--seed", "1", "--out", str(out), "-q"], capsys)
+    assert code == 0, err
+    pngs = sorted(out.glob("trial_*.png"))
+    assert pngs and pngs[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["run", MAZE, "--steps", "5", "--trials", "2"], "not allowed with"),
+        (["run", MAZE, "--steps", "0"], "at least 1"),
+        (["run", "no/such/world.sbl"], "no such file"),
+    ],
+)
+def test_bad_arguments_give_one_clear_line_and_exit_2(args, words, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(args) if args[-1] != "no/such/world.sbl" else sys.exit(main(args))
+    assert e.value.code == 2
+    assert words in capsys.readouterr().err
+
+
+def test_bad_advice_is_reported_located_before_the_run_and_nothing_is_written(tmp_path, capsys):
+    out = tmp_path / "out"
+    bad = tmp_path / "bad.sbl"
+    bad.write_text("advice never x: (white, %, 0) -> fly -> (white, <).\n")
+    code, _, err = _run(["run", MAZE, "--steps", "5", "--advice", str(bad), "--out", str(out)], capsys)
+    assert code == 2
+    assert f"{bad}:1:34: error: unknown action 'fly'" in err
+    assert "Traceback" not in err
+    assert not out.exists()
+    broken = tmp_path / "broken.sbl"
+    broken.write_text("advice never x: (white, %, 0) -> forward (white, <).\n")
+    code, _, err = _run(["run", MAZE, "--advice", str(broken), "--out", str(out)], capsys)
+    assert code == 2 and f"{broken}:1:" in err and not out.exists()
+
+
+def test_an_output_folder_that_cannot_be_written_is_refused_before_the_run(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, _, err = _run(["run", MAZE, "--steps", "5", "--out", str(blocker)], capsys)
+    assert code == 2 and "not a folder" in err
+    code, _, err = _run(["run", MAZE, "--steps", "5", "--save", str(tmp_path / "nodir" / "m.sbl")], capsys)
+    assert code == 2 and "does not exist" in err
+
+
+def test_sequences_run_first_and_alone(capsys):
+    code, stdout, _ = _run(["run", "examples/worlds/walkthrough.sbl", "--sequence",
+                            "examples/sequences/walkthrough.sbl", "-q"], capsys)
+    assert code == 0
+    assert "plan approach: completed" in stdout
+    assert "experiment floor_edge: confirmed" in stdout
+    assert "example stuck: completed" in stdout
+
+
+def test_ctrl_c_saves_what_was_learned_so_far_and_says_where(tmp_path):
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    p = subprocess.Popen([sys.executable, "-m", "engine", "run", MAZE, "--steps", "1000000", "--out", str(out), "-q"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(4)
+    p.send_signal(signal.SIGINT)
+    stdout, stderr = p.communicate(timeout=60)
+    assert p.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    assert "saved" in stderr and f"wrote {out / 'model.sbl'}" in stdout
+    model = Learner.load(out / "model.sbl")
+    assert model.step > 0
+    assert (out / "events.jsonl").exists() and not list(out.glob(".*tmp"))
+
+
+def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys):
+    out = tmp_path / "demo"
+    code, stdout, err = _run(["demo", "--trials", "1", "--seed", "2", "--out", str(out), "-q"], capsys)
+    assert code == 0, err
+    assert "trial  actions  oracle" in stdout
+    for name in ("trial_01.png", "actions.png", "model.sbl", "events.jsonl", "trials.csv"):
+        assert (out / name).exists(), name
+    sbl_lang.load(out / "model.sbl")
