@@ -53,7 +53,7 @@ class AgentConfig:
     ``track_budget`` caps the actions spent tracking one goal scene before it
     counts as tried; ``patience`` is how many planned actions in a row may
     fail to bring the tracked scene closer before the agent calls it an
-    oscillation and breaks it with an exploratory action.
+    oscillation and breaks it with ``burst`` exploratory actions.
     """
 
     seed: int = 0
@@ -61,6 +61,7 @@ class AgentConfig:
     trial_budget: int = 600
     track_budget: int = 40
     patience: int = 6
+    burst: int = 1
     plan: PlanConfig = field(default_factory=PlanConfig)
     similarity: Similarity = field(default_factory=Similarity)
 
@@ -134,6 +135,7 @@ class Agent:
         self._tracking_steps = 0
         self._best_distance = math.inf
         self._stale = 0
+        self._burst = 0
         #: the places where each goal scene was met with the goal signal on
         self.goal_places: dict[str, set[int]] = {}
         #: places visited since the goal was last concluded moved
@@ -217,7 +219,9 @@ class Agent:
             target = self._target()
             if target is not None:
                 plan = None
-                if self._stale <= self.config.patience:
+                if self._burst > 0:
+                    self._burst -= 1
+                elif self._stale <= self.config.patience:
                     plan = self.planner.plan(scene, target, actions, targets=self._targets(target))
                 if plan is not None:
                     self._progress(plan)
@@ -225,9 +229,10 @@ class Agent:
                 if self._stale > self.config.patience:
                     self.emit({"kind": "oscillation", "goal": target.name,
                                "detail": f"{self._stale} planned actions without getting closer; "
-                                         "one exploratory action"})
+                                         f"{self.config.burst} exploratory actions"})
                     self._stale = 0
                     self._best_distance = math.inf
+                    self._burst = self.config.burst - 1
                 explore = self.explorer.choose(scene, actions, self.advice_factor)
                 if explore is None:
                     raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
