@@ -141,6 +141,8 @@ class Agent:
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
         self._place: int | None = None
+        #: how the last action was chosen: places, rules, search, explore or given
+        self.via = "explore"
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -211,9 +213,11 @@ class Agent:
         scene = self.scene
         assert scene is not None
         actions = self.world.actions
+        self.via = "explore"
         if not explore_only and self.goals.moved:
             step = self._search(scene, actions)
             if step is not None:
+                self.via = "search"
                 return step, True, None
         if not explore_only:
             target = self._target()
@@ -225,6 +229,7 @@ class Agent:
                     plan = self.planner.plan(scene, target, actions, targets=self._targets(target))
                 if plan is not None:
                     self._progress(plan)
+                    self.via = "places" if plan.subgoal == "places" else "rules"
                     return plan.action, True, target.name
                 if self._stale > self.config.patience:
                     self.emit({"kind": "oscillation", "goal": target.name,
@@ -318,6 +323,7 @@ class Agent:
         before = self.scene
         assert before is not None
         planned, target = False, None
+        self.via = "given"
         if action is None:
             action, planned, target = self.choose(explore_only)
         self.learner.predict(before, action)  # M1: what the model expects (observe re-checks it)
@@ -329,8 +335,8 @@ class Agent:
         surprised = sum(1 for e in events if e.kind == "surprised")
         self.surprises += surprised
         self.explorer.record(before, action, surprised > 0)
-        self.emit({"kind": "action", "action": action, "planned": planned, "goal": target,
-                   "surprises": surprised})
+        self.emit({"kind": "action", "action": action, "planned": planned, "via": self.via,
+                   "goal": target, "surprises": surprised})
         for e in events:
             self.emit(e.to_dict())
         self.scene = after
@@ -345,6 +351,14 @@ class Agent:
             self._goal_event(ev)
             if ev.goal is not None and place is not None:
                 self.goal_places.setdefault(ev.goal, set()).add(place)
+            self._reset_tracking()
+        elif (target is not None and planned and not self.goal_places.get(target)
+              and (g := self.goals.get(target)) is not None and self.goals.similar(after, g)):
+            # a goal given by the user (never met on the goal signal): the plan got there
+            self.emit({"kind": "goal-reached", "goal": target,
+                       "detail": f"the scene looks like {target}; tracking the next goal scene"})
+            self.goals.tried.add(target)
+            self.goals.current = None
             self._reset_tracking()
         elif target is not None and planned:
             reached = []

@@ -28,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=(
             "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
             "  sbl run examples/worlds/water_maze_moved.sbl --trials 9 --out runs/e6\n"
-            "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl"
+            "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl\n"
+            "  sbl run examples/worlds/walkthrough.sbl --goal examples/goals/walkthrough.sbl --steps 100"
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -40,6 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                              f"else --steps {DEFAULT_STEPS})")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the run (default 0)")
     p.add_argument("--advice", nargs="+", default=[], metavar="FILE", help="advice files to load")
+    p.add_argument("--goal", nargs="+", default=[], metavar="FILE",
+                   help="goal scenes to plan towards (goal statements), given before learning")
     p.add_argument("--sequence", nargs="+", default=[], metavar="FILE",
                    help="plans, explorations, experiments and examples to execute first")
     p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
@@ -107,6 +110,27 @@ def load_advice(paths: list[str], world: Any, learner: Any) -> int:
     return n
 
 
+def load_goals(paths: list[str], learner: Any) -> int:
+    """Add every goal statement of the files to the learner's goal scenes."""
+    from sbl_lang import load, read_source
+    from sbl_lang.errors import SblSyntaxError, diagnostic_at
+    from sbl_lang.terms import Goal
+
+    n = 0
+    for path in paths:
+        doc = load(path)
+        text = read_source(path)
+        for st in doc.statements:
+            if not isinstance(st, Goal):
+                sp = getattr(st, "span", None)
+                raise SblSyntaxError(diagnostic_at(
+                    "a goal file holds goal statements (goal NAME: scene percepts.), not this "
+                    "statement", text, path, sp.line if sp else 1, sp.column if sp else 1))
+            learner.add(st)
+            n += 1
+    return n
+
+
 def load_sequences(paths: list[str], world: Any) -> list[tuple[Any, dict]]:
     from sbl_lang import load, read_source
     from sbl_lang.errors import SblSyntaxError, diagnostic_at
@@ -165,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(args.world)
     learner = make_learner(world, args.model)
     load_advice(args.advice, world, learner)
+    load_goals(args.goal, learner)
     sequences = load_sequences(args.sequence, world)
     try:
         out = prepare_output(args.out) if args.out else None

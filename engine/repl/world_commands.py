@@ -338,4 +338,26 @@ def _scene(session: Session, call: Call) -> None:
                 f"{session.world.step}, trial {session.world.trial}")
 
 
+@command("goal", ":goal NAME", "record the scene the robot sees now as a goal scene",
+         "Add the world's current scene to the goal scenes as NAME (or replace the goal of that "
+         "name), with no successes or failures: a goal given on request, during learning. The "
+         "agent tracks it like any goal scene; reaching it by plan is reported as goal-reached.",
+         ":goal corner", world=True)
+def _goal(session: Session, call: Call) -> None:
+    import re
+
+    (name,) = arity(call, 1, 1, ":goal NAME")
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z0-9_]+)*", name.text):
+        raise CommandError(f"'{name.text}' is not a name (letters, digits, '_' and '.', "
+                           "starting with a letter)", name.column)
+    scene = session.agent.scene
+    if scene is None:
+        raise CommandError("the world has no scene yet: take a :step first", call.column)
+    goal = Goal(name.text, scene.percepts, 0, 0)
+    replaced = any(g.name == name.text for g in session.learner.model.goals)
+    session.learner.add(goal)
+    session.say(f"{'replaced' if replaced else 'added'}     goal {name.text}: "
+                f"{format_percepts(scene.percepts)}")
+
+
 __all__ = ["action_arg", "load_world"]

@@ -73,3 +73,25 @@ def test_goal_scenes_are_kept_in_the_learners_model_and_saved():
     again = Learner.loads(text)
     assert again.model.goals == learner.model.goals
     assert again.model.goals[0].successes == 2
+
+
+def test_a_goal_given_before_learning_is_planned_to_and_reported_reached():
+    # SPEC M11: goals can be given before learning, as goal statements; the agent
+    # explores until a plan exists, then plans there (not by chance: the action is planned)
+    from engine import Learner
+    from engine.agent import Agent, AgentConfig
+    from engine.agent.life import learner_config_for
+    from worlds import load_world
+
+    world = load_world("examples/worlds/walkthrough.sbl")
+    learner = Learner(learner_config_for(world))
+    for goal in sbl_lang.load("examples/goals/walkthrough.sbl").of(Goal):
+        learner.add(goal)
+    log: list[dict] = []
+    agent = Agent(world, learner, AgentConfig(seed=3), log=log.append)
+    agent.run_steps(60)
+    reached = [i for i, r in enumerate(log) if r["kind"] == "goal-reached"]
+    assert reached, [r["kind"] for r in log]
+    assert all(log[i]["goal"] == "at_the_wall" for i in reached)
+    last_action = [r for r in log[: reached[0]] if r["kind"] == "action"][-1]
+    assert last_action["planned"] and last_action["via"] in ("places", "rules")

@@ -140,3 +140,17 @@ def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys):
     for name in ("trial_01.png", "actions.png", "model.sbl", "events.jsonl", "trials.csv"):
         assert (out / name).exists(), name
     sbl_lang.load(out / "model.sbl")
+
+
+def test_goal_files_are_loaded_before_the_run_and_checked(tmp_path, capsys):
+    code, out, _ = _run(["run", "examples/worlds/walkthrough.sbl", "--goal", "examples/goals/walkthrough.sbl",
+                         "--steps", "30", "--seed", "3", "--out", str(tmp_path / "o"), "-q"], capsys)
+    assert code == 0
+    events = [json.loads(l) for l in (tmp_path / "o" / "events.jsonl").read_text().splitlines()]
+    assert any(e["kind"] == "goal-reached" and e["goal"] == "at_the_wall" for e in events)
+    assert "goal at_the_wall:" in (tmp_path / "o" / "model.sbl").read_text()
+    bad = tmp_path / "goals.sbl"
+    bad.write_text("goal g: red(size=1).\nscene s: red(size=2).\n")
+    code, _, err = _run(["run", MAZE, "--goal", str(bad), "--out", str(tmp_path / "o2")], capsys)
+    assert code == 2 and f"{bad}:2:1: error: a goal file holds goal statements" in err
+    assert not (tmp_path / "o2").exists()

@@ -146,3 +146,17 @@ def test_ctrl_c_stops_a_run_between_cycles(walkthrough_world) -> None:
     assert any(ln.startswith("interrupted after 3 steps") for ln in t.out.splitlines())
     assert t.session.learner.step == 3
     assert t.out.splitlines()[-1].endswith("abstract")  # the session went on: :rules ran
+
+
+def test_goal_records_the_scene_seen_now_on_request(walkthrough_world) -> None:
+    # SPEC M11: a goal can be given during learning, as a scene recorded on request
+    t = run(":step forward\n:goal here\n:goals\n:goal 9lives\n:goal", world=walkthrough_world)
+    assert t.failures == 2, t.err
+    goals = t.session.learner.model.goals
+    assert [g.name for g in goals] == ["here"]
+    assert goals[0].percepts == t.session.agent.scene.percepts
+    assert (goals[0].successes, goals[0].failures) == (0, 0)
+    assert "goal here:" in t.out
+    errs = t.err.splitlines()
+    assert errs[0].startswith("<repl>:4:7: error: '9lives' is not a name")
+    assert errs[1].startswith("<repl>:5:") and "missing argument" in errs[1]
