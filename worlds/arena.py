@@ -297,19 +297,8 @@ class ArenaWorld:
     def _do(self, fault: E.Fault) -> None:
         if isinstance(fault, E.FlipCamera):
             self._flipped = not self._flipped
-        elif isinstance(fault, E.SwapActions):
-            eff = self._effect
-            eff[fault.a], eff[fault.b] = eff[fault.b], eff[fault.a]
-        elif isinstance(fault, E.AddAction):
-            if fault.action in self._actions:
-                raise E.EventError(f"action '{fault.action}' is already available")
-            self._actions.append(fault.action)
-        elif isinstance(fault, E.RemoveAction):
-            if fault.action not in self._actions:
-                raise E.EventError(
-                    f"action '{fault.action}' is not available, so it cannot be removed"
-                )
-            self._actions.remove(fault.action)
+        elif E.change_actions(fault, self._actions, self._effect):
+            pass
         elif isinstance(fault, E.AddSensor):
             self._add_sensor(fault)
         elif isinstance(fault, E.RemoveSensor):

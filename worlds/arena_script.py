@@ -147,20 +147,10 @@ def _walls(doc: Document, src: S.Source, spec: ArenaSpec) -> ArenaSpec:
     colours: dict[str, str] = {}
     refl: dict[str, float] = {}
     inner: list[Wall] = []
-    seen: dict[str, Record] = {}
     where: dict[str, Any] = {}
-    for rec in doc.records("wall"):
-        if rec.name is None:
-            src.error(f"a wall needs a name: one of {', '.join(SIDES)}, or any name for a wall "
-                      "inside the box (with 'from' and 'to')", rec)  # fmt: skip
-            continue
-        if rec.name in seen:
-            src.error(
-                f"wall '{rec.name}' is described twice (first at line {seen[rec.name].span.line})",
-                rec,
-            )
-            continue
-        seen[rec.name] = rec
+    unnamed = (f"a wall needs a name: one of {', '.join(SIDES)}, or any name for a wall "
+               "inside the box (with 'from' and 'to')")
+    for rec in S.named_records(doc, "wall", src, unnamed):
         f = S.check_keys(rec, WALL_KEYS, src)
         if "colour" in f and "color" in f:
             src.error("give 'colour' or 'color', not both", f["color"])
@@ -322,18 +312,8 @@ def _vision(doc: Document, src: S.Source, spec: ArenaSpec) -> ArenaSpec:
 def _sensors(doc: Document, src: S.Source, spec: ArenaSpec) -> ArenaSpec:
     sensors = {s.name: s for s in spec.sensors}
     order = [s.name for s in spec.sensors]
-    seen: dict[str, Record] = {}
-    for rec in doc.records("sensor"):
-        if rec.name is None:
-            src.error("a sensor needs a name: 'sensor range: ir.', 'sensor c1: constant 5.'", rec)
-            continue
-        if rec.name in seen:
-            src.error(
-                f"sensor '{rec.name}' is described twice (first at line {seen[rec.name].span.line})",
-                rec,
-            )
-            continue
-        seen[rec.name] = rec
+    unnamed = "a sensor needs a name: 'sensor range: ir.', 'sensor c1: constant 5.'"
+    for rec in S.named_records(doc, "sensor", src, unnamed):
         if rec.name == "camera" or rec.name in COLOUR_NAMES:
             src.error(f"'{rec.name}' names a camera percept; give the sensor another name", rec)
             continue

@@ -156,6 +156,27 @@ IR_OPTIONS = ("max", "noise", "base", "gain")
 SENSOR_KINDS = ("constant", "random", "ir")
 
 
+def change_actions(fault: Fault, actions: list[str], effect: dict[str, str]) -> bool:
+    """Apply a fault to the actions, the same in every world: True if it was one.
+
+    ``actions`` are the actions available now; ``effect`` maps an action to
+    the action it performs (two swapped actions perform each other's).
+    """
+    if isinstance(fault, SwapActions):
+        effect[fault.a], effect[fault.b] = effect[fault.b], effect[fault.a]
+    elif isinstance(fault, AddAction):
+        if fault.action in actions:
+            raise EventError(f"action '{fault.action}' is already available")
+        actions.append(fault.action)
+    elif isinstance(fault, RemoveAction):
+        if fault.action not in actions:
+            raise EventError(f"action '{fault.action}' is not available, so it cannot be removed")
+        actions.remove(fault.action)
+    else:
+        return False
+    return True
+
+
 def suggest(word: str, choices: tuple[str, ...] | list[str]) -> str:
     """ "; did you mean 'x'?" when a choice is close, else ''."""
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)

@@ -9,7 +9,7 @@ a caret, from the span of the offending term.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -104,6 +104,24 @@ def check_keys(record: Record, keys: Iterable[str], src: Source) -> dict[str, Fi
         else:
             out[f.key] = f
     return out
+
+
+def named_records(doc: Document, keyword: str, src: Source, unnamed: str) -> Iterator[Record]:
+    """The ``keyword`` records, each name once: an unnamed one or a second of a name is an error.
+
+    ``unnamed`` is the message for a record without a name (say how to name it).
+    """
+    seen: dict[str, Record] = {}
+    for rec in doc.records(keyword):
+        if rec.name is None:
+            src.error(unnamed, rec)
+            continue
+        if rec.name in seen:
+            first = seen[rec.name].span
+            src.error(f"{keyword} '{rec.name}' is described twice (first at line {first.line})", rec)
+            continue
+        seen[rec.name] = rec
+        yield rec
 
 
 def only_one(records: tuple[Record, ...], src: Source) -> Record | None:

@@ -102,18 +102,7 @@ def scripted_spec(doc: Document, src: S.Source) -> ScriptedSpec:
             order.append(sc.name)
 
     goals: set[str] = set()
-    seen: dict[str, Record] = {}
-    for rec in doc.records("state"):
-        if rec.name is None:
-            src.error("a state needs a name: 'state s5c: goal.'", rec)
-            continue
-        if rec.name in seen:
-            src.error(
-                f"state '{rec.name}' is described twice (first at line {seen[rec.name].span.line})",
-                rec,
-            )
-            continue
-        seen[rec.name] = rec
+    for rec in S.named_records(doc, "state", src, "a state needs a name: 'state s5c: goal.'"):
         sf = S.check_keys(rec, STATE_KEYS, src)
         if "goal" in sf:
             try:

@@ -21,7 +21,7 @@ import textwrap
 from typing import Mapping
 
 from sbl_lang.printer import format_number
-from sbl_lang.terms import And, Atom, Clause, Not, Or, attribute_of
+from sbl_lang.terms import And, Atom, Clause, Not, attribute_of
 
 # (past, past negated, present, present negated) for each base operator of a change
 _CHANGE = {
