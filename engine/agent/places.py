@@ -55,6 +55,12 @@ class PlaceGraph:
     memory: int = 4
     #: how much farther than the nearest place a place may be and still vote
     slack: float = 0.08
+    #: how the cost to the goal is computed: "expected" (value iteration over the
+    #: observed outcomes, a stochastic shortest path) or "likely" (Dijkstra over
+    #: each outcome at ``1 - log p``, optimistic about rare outcomes)
+    values: str = "likely"
+    #: in "expected" values, the actions still to go after reaching a place with no known way on
+    stranded: float = 60.0
     _recent: dict = field(default_factory=dict)
     _version: int = 0
     _steps: dict = field(default_factory=dict)
@@ -203,6 +209,12 @@ class PlaceGraph:
         hit = self._steps.get(key)
         if hit is not None:
             return hit
+        if self.values == "expected":
+            dist = self._expected(targets)
+            if len(self._steps) > 16:
+                self._steps.clear()
+            self._steps[key] = dist
+            return dist
         into: dict[int, list[tuple[int, float]]] = {}
         for (p, a), out in self.edges.items():
             total = sum(out.values())
@@ -223,6 +235,56 @@ class PlaceGraph:
             self._steps.clear()
         self._steps[key] = dist
         return dist
+
+    def _expected(self, targets: set[int], sweeps: int = 200) -> dict[int, float]:
+        """Value iteration: V(p) = min over actions of 1 + sum_q P(q | p, a) V(q), V = 0 on a target.
+
+        An outcome whose value is unknown (a place with no known way to the
+        goal) counts ``stranded`` actions. Places with no path to a target are
+        left out (infinite).
+        """
+        n = len(self)
+        if n == 0 or not self.edges:
+            return {t: 0.0 for t in targets}
+        src, grp, dst, prob = [], [], [], []
+        groups: list[int] = []
+        for g, ((p, a), out) in enumerate(sorted(self.edges.items())):
+            total = sum(out.values())
+            groups.append(p)
+            for q, c in out.items():
+                src.append(p)
+                grp.append(g)
+                dst.append(q)
+                prob.append(c / total)
+        grp_a = np.array(grp)
+        dst_a = np.array(dst)
+        prob_a = np.array(prob)
+        owner = np.array(groups)
+        tmask = np.zeros(n, dtype=bool)
+        tmask[[t for t in targets if t < n]] = True
+        reach = tmask.copy()  # places with a known path to a target
+        for _ in range(n):
+            hit = np.zeros(len(groups), dtype=bool)
+            np.logical_or.at(hit, grp_a, reach[dst_a])
+            new = reach.copy()
+            new[owner[hit]] = True
+            if (new == reach).all():
+                break
+            reach = new
+        V = np.where(tmask, 0.0, np.where(reach, float(self.stranded), np.inf))
+        for _ in range(sweeps):
+            outcome = np.where(np.isfinite(V[dst_a]), V[dst_a], self.stranded)
+            q = np.zeros(len(groups))
+            np.add.at(q, grp_a, prob_a * outcome)
+            q += 1.0
+            best = np.full(n, np.inf)
+            np.minimum.at(best, owner, q)
+            newV = np.where(tmask, 0.0, np.where(reach, best, np.inf))
+            if np.allclose(newV[reach], V[reach], atol=1e-6):
+                V = newV
+                break
+            V = newV
+        return {int(i): float(V[i]) for i in np.nonzero(np.isfinite(V))[0]}
 
     def best_action(
         self, scene: Scene, targets: set[int], actions: Iterable[str], neighbours: int = 5,
@@ -258,7 +320,10 @@ class PlaceGraph:
                 if not out:
                     continue
                 total = sum(out.values())
-                exp = sum(n / total * dist.get(q, math.inf) for q, n in out.items())
+                if not any(q in dist for q in out):
+                    continue
+                missing = self.stranded if self.values == "expected" else math.inf
+                exp = sum(n / total * dist.get(q, missing) for q, n in out.items())
                 if math.isinf(exp):
                     continue
                 acc = scores.setdefault(a, [0.0, 0.0])

@@ -49,6 +49,7 @@ class PlanConfig:
     place_neighbours: int = 5
     place_reach: float = 1.0
     use_places: bool = True
+    place_values: str = "likely"
     width: float = 160.0
     height: float = 120.0
 
@@ -105,7 +106,8 @@ class Planner:
         #: remembered transitions per action: (scene before, scene after, True)
         self.memory: dict[str, list[tuple[SceneDict, SceneDict, bool]]] = {}
 
-        self.places = PlaceGraph(radius=self.config.place_radius, features=self.features)
+        self.places = PlaceGraph(radius=self.config.place_radius, features=self.features,
+                                 values=self.config.place_values)
 
     def remember(self, before: Scene, action: str, after: Scene) -> None:
         """Learn from a transition the agent lived through: its places and, if kept, the case."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import sbl_lang
 from engine.agent.places import PlaceGraph
 
@@ -51,3 +53,23 @@ def test_unreliable_transitions_cost_more_and_recent_outcomes_win():
         pg.add(S["a"], "left", S["d"])
     assert pg.route(pa, {pb}, ("left",)) is None
     assert pg.route(pa, {pd}, ("left",)) == ["left"]
+
+
+def test_expected_values_weigh_every_outcome_of_an_action():
+    # a -left-> b (goal) half the time and -> d (stranded) otherwise; a -right-> c -forward-> b
+    # always. The expected cost of left is 1 + 0.5 * 0 + 0.5 * stranded; of right, 2.
+    def graph(values):
+        pg = PlaceGraph(radius=0.1, values=values, stranded=10.0)
+        pg.add(S["a"], "left", S["b"])
+        pg.add(S["a"], "left", S["d"])
+        pg.add(S["a"], "right", S["c"])
+        pg.add(S["c"], "forward", S["b"])
+        return pg, [pg.place_of(S[k], create=False) for k in "abcd"]
+
+    pg, (pa, pb, pc, pd) = graph("expected")
+    v = pg.steps_to({pb})
+    assert v[pb] == 0 and v[pc] == 1 and v[pa] == 2 and pd not in v
+    assert pg.best_action(S["a"], {pb}, ("left", "right", "forward"))[0] == "right"
+    # the likely path (Dijkstra at 1 - log p a step) takes the gamble: 1 + log 2 < 2
+    pg, (pa, pb, pc, pd) = graph("likely")
+    assert abs(pg.steps_to({pb})[pa] - (1 + math.log(2))) < 1e-9
