@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 
 from sbl_lang import dumps, loads, read_source
 from sbl_lang.errors import SblError
 from sbl_lang.files import write_atomic
+from sbl_lang.layout import format_text
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,12 +16,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "fmt",
         help="print files in canonical form (or check / rewrite them)",
         description=(
-            "Print the canonical text of each FILE: one statement a line, comments "
-            "dropped. With --check, print nothing and exit 1 if a file is not "
-            "canonical; with --write, rewrite each file in place (atomically: a "
-            "temporary file, then a rename). A file with an error is reported and "
-            "left as it is (exit 2). --write refuses to drop a file's comments "
-            "unless --drop-comments is given."
+            "Print the canonical text of each FILE: one statement a line, the comments "
+            "kept where they were (a comment inside a statement goes just before it), "
+            "one blank line where the file had blank lines. With --check, print nothing "
+            "and exit 1 if a file is not canonical; with --write, rewrite each file in "
+            "place (atomically: a temporary file, then a rename). A file with an error "
+            "is reported and left as it is (exit 2). --drop-comments gives the bare "
+            "canonical form of sbl_lang.dumps: statements only."
         ),
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="files in the sbl language")
@@ -31,18 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--drop-comments",
         action="store_true",
-        help="with --write, rewrite files even though their comments are lost",
+        help="leave comments and blank lines out (the bare canonical form)",
     )
     p.set_defaults(func=run)
-
-
-_STRING = re.compile(r'"([^"\\\n]|\\.)*"')
-_COMMENT = re.compile(r"#|^[ \t]*%", re.MULTILINE)
-
-
-def has_comments(text: str) -> bool:
-    """Does the text hold a '#' comment or a '%' comment line (outside strings)?"""
-    return _COMMENT.search(_STRING.sub('""', text)) is not None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -51,26 +43,17 @@ def run(args: argparse.Namespace) -> int:
     for path in args.files:
         try:
             text = read_source(path)
-            doc = loads(text, source=path)
+            canonical = dumps(loads(text, source=path)) if args.drop_comments else format_text(text, path)
         except SblError as e:
             errors += 1
             print(e.format_all(), file=sys.stderr)
             continue
-        canonical = dumps(doc)
         if args.check:
             if canonical != text:
                 different += 1
                 print(f"{path}: not canonical (run 'sbl fmt --write {path}')", file=sys.stderr)
         elif args.write:
             if canonical == text:
-                continue
-            if has_comments(text) and not args.drop_comments:
-                errors += 1
-                print(
-                    f"{path}: not rewritten: it has comments, which the canonical form drops "
-                    f"(add --drop-comments to rewrite it anyway)",
-                    file=sys.stderr,
-                )
                 continue
             try:
                 write_atomic(path, canonical)

@@ -164,16 +164,23 @@ def test_fmt_write_leaves_a_file_with_an_error_untouched(
     assert sorted(os.listdir(tmp_path)) == ["bad.sbl", "ugly.sbl"]
 
 
-def test_fmt_write_keeps_comments_unless_told(
+def test_fmt_write_keeps_comments_in_their_places(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    commented = "% the paper's F1\nrule F1: (white,%,0) -> forward -> (white,<).  # created\n"
+    commented = ("% the paper's F1\nrule F1: (white,%,0) -> forward\n  # split later\n"
+                 "  -> (white,<).  # created\n\n\n% the end\n")
     p = write(tmp_path, "c.sbl", commented)
-    code, _, err = run(capsys, "fmt", "--write", str(p))
-    assert code == 2 and "comments" in err and p.read_text() == commented
+    code, out, err = run(capsys, "fmt", "--write", str(p))
+    assert (code, out, err) == (0, f"{p}: rewritten\n", "")
+    # own-line comments stay, a comment inside a statement goes before it, a trailing one
+    # stays on its statement's line, blank lines become one
+    assert p.read_text() == ("% the paper's F1\n# split later\n"
+                             "rule F1: (white, %, 0) -> forward -> (white, <).  # created\n"
+                             "\n% the end\n")
+    assert run(capsys, "fmt", "--check", str(p))[0] == 0  # a fixed point
     code, _, _ = run(capsys, "fmt", "--write", "--drop-comments", str(p))
     assert code == 0 and p.read_text() == GOOD
-    # a '#' inside a string is not a comment
+    # a '#' inside a string is not a comment, nor is the '%' operator
     s = write(tmp_path, "s.sbl", 'world:  title "maze #1".\n')
     assert run(capsys, "fmt", "--write", str(s))[0] == 0
     assert s.read_text() == 'world: title "maze #1".\n'
@@ -200,9 +207,16 @@ def test_fmt_of_every_paper_file_is_a_fixed_point(
     for src in sorted(PAPER.glob("*.sbl")):
         p = tmp_path / src.name
         shutil.copy(src, p)
-        assert run(capsys, "fmt", "--write", "--drop-comments", str(p))[0] == 0
+        assert run(capsys, "fmt", "--write", str(p))[0] == 0
         assert run(capsys, "fmt", "--check", str(p))[0] == 0
         assert loads(p.read_text()) == loads(src.read_text())
+        comment_lines = [ln.strip() for ln in src.read_text().splitlines()
+                         if ln.strip().startswith(("%", "#"))]
+        kept = [ln.strip() for ln in p.read_text().splitlines()]
+        assert all(c in kept for c in comment_lines)  # every comment line is kept
+        assert run(capsys, "fmt", "--write", "--drop-comments", str(p))[0] == 0
+        assert run(capsys, "fmt", "--check", "--drop-comments", str(p))[0] == 0
+        assert p.read_text() == dumps(loads(src.read_text()))
 
 
 # ---- help

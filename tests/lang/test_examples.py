@@ -29,3 +29,14 @@ def test_example_round_trips_and_fmt_is_idempotent(path: Path) -> None:
     again = loads(once)
     assert again == doc
     assert dumps(again) == once
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.relative_to(ROOT).as_posix() for p in EXAMPLES])
+def test_fmt_keeps_every_comment_of_an_example_and_is_a_fixed_point(path: Path) -> None:
+    from sbl_lang.layout import comments, format_text
+
+    text = path.read_text(encoding="utf-8")
+    once = format_text(text, str(path))
+    assert loads(once) == loads(text)
+    assert format_text(once) == once
+    assert [c.text for c in comments(once)] == [c.text for c in comments(text)]
