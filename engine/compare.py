@@ -140,23 +140,73 @@ def changes(before: SceneDict, after: SceneDict, tol: Tolerances) -> Iterator[Ch
     Objects in the before scene's order (then new ones), attributes in canonical
     order; an attribute missing on either side is not compared.
     """
-    for obj in ordered_objects(before, after):
-        b = before.get(obj)
-        a = after.get(obj)
-        if b is None:
-            yield Change(obj, "exists", "%")
-            continue
+    for obj, attr, op in change_list(before, after, tol):
+        yield Change(obj, attr, op)
+
+
+#: attribute names in canonical order, by the names in the order a scene gives them
+_CANONICAL: dict[tuple[str, ...], tuple[str, ...]] = {}
+
+
+def canonical_attributes(attrs: Mapping[str, object]) -> tuple[str, ...]:
+    """The keys of ``attrs`` sorted by :func:`attr_key` (remembered per key order)."""
+    key = tuple(attrs)
+    out = _CANONICAL.get(key)
+    if out is None:
+        if len(_CANONICAL) > 4096:
+            _CANONICAL.clear()
+        out = _CANONICAL[key] = tuple(sorted(key, key=attr_key))
+    return out
+
+
+def change_list(
+    before: SceneDict, after: SceneDict, tol: Tolerances, differing: list[str] | None = None
+) -> list[tuple[str, str, str]]:
+    """:func:`changes` as ``(obj, attr, op)`` tuples, in the same order (one pass, no objects).
+
+    With ``differing``, the objects of ``after`` whose attributes are not those
+    they had in ``before`` (or that are new) are appended to it.
+    """
+    out: list[tuple[str, str, str]] = []
+    append = out.append
+    get = after.get
+    tv, td = tol.values, tol.default
+    order = _CANONICAL
+    for obj, b in before.items():
+        a = get(obj)
         if a is None:
-            yield Change(obj, "exists", "~")
+            if b is None:
+                append((obj, "exists", "%"))
+            else:
+                append((obj, "exists", "~"))
             continue
         if a == b:
             continue
-        for attr in sorted(b, key=attr_key):
+        if differing is not None:
+            differing.append(obj)
+        if b is None:
+            append((obj, "exists", "%"))
+            continue
+        key = tuple(b)
+        attrs = order.get(key)
+        if attrs is None:
+            attrs = canonical_attributes(b)
+        for attr in attrs:
             if attr not in a:
                 continue
-            op = change_op(b[attr], a[attr], tol[attr])
-            if op != "=":
-                yield Change(obj, attr, op)
+            t = tv.get(attr, td)
+            xb, xa = b[attr], a[attr]
+            if xa > xb + t:
+                append((obj, attr, ">"))
+            elif xa < xb - t:
+                append((obj, attr, "<"))
+    if not after.keys() <= before.keys():
+        for obj in after:
+            if obj not in before:
+                append((obj, "exists", "%"))
+                if differing is not None:
+                    differing.append(obj)
+    return out
 
 
 def features_of(scene: SceneDict) -> Iterator[str]:

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 from sbl_lang.terms import Scene
 
-from .compare import Change, SceneDict, changes
+from .compare import Change, SceneDict, change_list
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Model
@@ -22,7 +22,7 @@ class Cycle:
     """The transition ``before -action-> after`` at one step, with its changes."""
 
     __slots__ = ("model", "step", "action", "before_scene", "after_scene", "before", "after",
-                 "changes", "_names")
+                 "differing", "_found", "_changes", "_features", "_names")
 
     def __init__(self, model: Model, step: int, before_scene: Scene, action: str,
                  after_scene: Scene, before: SceneDict, after: SceneDict) -> None:
@@ -31,8 +31,19 @@ class Cycle:
         self.action = action
         self.before_scene, self.after_scene = before_scene, after_scene
         self.before, self.after = before, after
-        self.changes: list[Change] = list(changes(before, after, model.tol))
+        #: objects of the scene after whose attributes differ from the scene before (or new)
+        self.differing: list[str] = []
+        self._found = change_list(before, after, model.tol, self.differing)
+        self._features = [f"{obj}.{attr}" for obj, attr, _ in self._found]
+        self._changes: list[Change] | None = None  # made when asked for
         self._names: list[str | None] = [None, None]
+
+    @property
+    def changes(self) -> list[Change]:
+        """Every change beyond tolerance, in the engine's order (:func:`compare.changes`)."""
+        if self._changes is None:
+            self._changes = [Change(obj, attr, op) for obj, attr, op in self._found]
+        return self._changes
 
     def before_name(self) -> str:
         if self._names[0] is None:
@@ -48,4 +59,4 @@ class Cycle:
         return (self.before_name(), self.after_name())
 
     def changed_features(self) -> list[str]:
-        return [c.feature for c in self.changes]
+        return list(self._features)

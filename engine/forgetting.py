@@ -37,8 +37,8 @@ def reject_rules(
         ab = model.rule(name)
         if ab.status != "abstract":
             continue
-        carriers = [x for x in model.rules("active", ab.action, ab.feature) if x.abstract == name]
-        if not carriers:
+        if not any(x.rule.status == "active" and x.abstract == name
+                   for x in model.feature_rules(ab.action, ab.feature, youngest_first=True)):
             why = f"the pairs that spawned it are rejected ({detail})"
             model.set_status(ab, "rejected", step, reason, why)
             events.append(Rejected(step, name, reason, why))

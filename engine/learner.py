@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from operator import attrgetter
 from pathlib import Path
-from typing import Any
+from typing import AbstractSet, Any
 
 from sbl_lang.terms import Atom, Clause, Goal, Record, Rule, Scene, Sequence, rule_shaped_advice
 
@@ -32,7 +32,7 @@ from .events import Added, Duplicate, Event, Surprised, Unexplained
 from .forgetting import reject_pair
 from .model import Model, ModelError, RuleState, resolve_feature
 from .refinement import refine
-from .relevance import IRRELEVANT, all_rejected, failure_streaks, forced_relevance
+from .relevance import all_rejected, failure_streaks, forced_relevance
 from .splitting import split
 
 
@@ -112,6 +112,8 @@ class Learner:
         self.last_surprise: SurpriseReport | None = None
         self._dicts: list[tuple[Scene, SceneDict]] = []
         self._fired: tuple[Any, ...] | None = None
+        self._sigs: dict[tuple[RuleState, ...], tuple[tuple[Any, ...], frozenset[str], int]] = {}
+        self._sig_version = -1
 
     # ---- evaluation
     def _dict(self, scene: Scene) -> SceneDict:
@@ -133,33 +135,40 @@ class Learner:
 
     def predict(self, scene: Scene, action: str) -> list[RuleState]:
         """M1: the active and advice rules of the action whose condition holds. No state change."""
-        return sorted(self._predict(scene, self._dict(scene), action), key=_seq)
+        return list(self._predict(scene, self._dict(scene), action))
 
     def _predict(self, scene: Scene, sd: SceneDict, action: str) -> list[RuleState]:
+        """The rules that fire, in the order they were made (remembered for the last scene)."""
         c = self._fired
         model = self.model
         if c is not None and c[0] is scene and c[1] == action and c[2] == model.version:
             return c[3]
-        out: list[RuleState] = []
-        memo: dict[Any, bool] = {}  # each distinct φ once
-        append = out.append
-        for stem_fn, units in model.units(action):
-            if not stem_fn(sd):
-                continue
-            for f, neg, a, b in units:
-                if f is None:
-                    append(a)
-                    continue
-                v = memo.get(f)
-                if v is None:
-                    v = memo[f] = f(sd)
-                if b is None:
-                    if v is not neg:
-                        append(a)
-                else:
-                    append(a if v else b)
+        out = model.match(action, sd)
         self._fired = (scene, action, model.version, out)
         return out
+
+    def _signature(self, fired: list[RuleState]) -> tuple[tuple[Any, ...], frozenset[str], int]:
+        """What a cycle needs to know of the rules that fired, beyond their own counters.
+
+        ``(distinct prediction functions, features of the learned rules, number
+        of advice rules)``: fixed for a set of rules as long as the model's
+        predicting rules are unchanged, so remembered for the last few sets
+        (a model in a familiar world fires the same rules again and again).
+        """
+        version = self.model.version
+        if self._sig_version != version:
+            self._sigs.clear()
+            self._sig_version = version
+        key = tuple(fired)
+        sig = self._sigs.get(key)
+        if sig is None:
+            if len(self._sigs) >= 64:
+                self._sigs.clear()
+            learned = [r for r in fired if r.weight is None]
+            sig = self._sigs[key] = (tuple(dict.fromkeys(r._pred_fn for r in fired)),
+                                     frozenset(r.feature for r in learned),
+                                     len(fired) - len(learned))
+        return sig
 
     # ---- the cycle
     def observe(self, before: Scene, action: str, after: Scene) -> list[Event]:
@@ -168,44 +177,61 @@ class Learner:
         cfg = self.config
         step = self.step + 1
         bd, ad = self._dict(before), self._dict(after)
-        fired = self._predict(before, bd, action)  # in index order; only failures are sorted
+        fired = self._predict(before, bd, action)  # in the order the rules were made
         cyc = Cycle(model, step, before, action, after, bd, ad)
         table = model.relevance
-        flagged_before = {f for f, a, fl in table.items() if a == action and fl.state == IRRELEVANT}
+        flagged_before = table.irrelevant_to(action)
         table.note_scene(bd)
-        table.note_scene(ad)
+        table.note_scene(ad, cyc.differing)  # the objects equal in both are noted already
         table.note_changed(cyc.changed_features())
         events: list[Event] = []
 
         # M3: surprise detection (each distinct prediction evaluated once)
         failed: list[RuleState] = []
-        memo: dict[Any, bool] = {}
-        specialised = False
-        advice = 0
-        right: set[str] = set()  # features of rules that predicted right (scenario 3)
+        right: AbstractSet[str]  # features of rules that predicted right (scenario 3)
         wrong: set[str] = set()
-        for r in fired:
-            r.fired += 1
-            f = r._pred_fn
-            ok = memo.get(f)
-            if ok is None:
-                ok = memo[f] = bool(f(bd, ad))
-            p = r.pair
-            if r.weight is not None:  # advice
-                advice += 1
-            else:
-                if p is not None:
-                    specialised = True
-                (right if ok else wrong).add(r.feature)
-            if ok:
+        preds, learned_features, advice = self._signature(fired)
+        memo = {f: bool(f(bd, ad)) for f in preds}
+        unbased = False  # an added rule that has no base scenes yet fired
+        specialised = False  # a rule of a pair fired
+        if not advice and all(memo.values()):
+            # the usual cycle: every rule right, none of them advice
+            right = learned_features
+            for r in fired:
+                r.fired += 1
+                p = r.pair
                 if p is not None:
                     p.last_failed = None  # the pair was used without failure
-                if r.base is None:  # an added rule: its first confirmation is its base
+                    specialised = True
+                if r.base is None:
+                    unbased = True
+        else:
+            advice = 0
+            right = right_now = set()
+            for r in fired:
+                r.fired += 1
+                ok = memo[r._pred_fn]
+                p = r.pair
+                if r.weight is not None:  # advice
+                    advice += 1
+                else:
+                    if p is not None:
+                        specialised = True
+                    (right_now if ok else wrong).add(r.feature)
+                if ok:
+                    if p is not None:
+                        p.last_failed = None  # the pair was used without failure
+                    if r.base is None:
+                        unbased = True
+                    continue
+                r.failed += 1
+                failed.append(r)
+        if unbased:
+            for r in fired:
+                if r.base is None and memo[r._pred_fn]:
+                    # an added rule: its first confirmation is its base
                     r.base = cyc.names()
                     model.lineage.nodes[r.name]["scenes"] = r.base
-                continue
-            r.failed += 1
-            failed.append(r)
         failed.sort(key=_seq)
         observed_of: dict[str, Clause | None] = {}
         judged = self._judge(ad) if failed else None

@@ -9,7 +9,6 @@ Scenes are stored once, by name, and rules refer to them by name.
 
 from __future__ import annotations
 
-from bisect import insort
 from dataclasses import replace
 from operator import attrgetter
 from typing import Any, Iterator
@@ -19,7 +18,7 @@ import networkx as nx
 from sbl_lang.terms import And, Atom, Clause, Goal, Not, Rule, Scene, atoms_of, attribute_of
 
 from .compare import SceneDict, Tolerances, scene_dict
-from .evaluate import Condition, Prediction, compile_condition, compile_prediction
+from .evaluate import Condition, Prediction, compile_block, compile_condition, compile_prediction
 from .naming import choose_prefix
 from .relevance import RelevanceTable
 
@@ -32,6 +31,53 @@ PREDICTING = ("active", "advice")
 
 
 _seq = attrgetter("seq")
+#: runs of fewer rules with one stem than this are put in one block with their neighbours
+_SHORT_RUN = 4
+
+
+#: a new matching block is compiled once its plan has been used this many times
+COMPILE_AFTER = 8
+
+
+class _Plan:
+    """The matching plan of an action: its blocks, in order, for one version of its rules."""
+
+    __slots__ = ("version", "blocks", "pending", "uses")
+
+    def __init__(self, version: int, blocks: tuple[Any, ...], pending: bool) -> None:
+        self.version, self.blocks, self.pending, self.uses = version, blocks, pending, 0
+
+
+class _Block:
+    """Consecutive predicting rules of an action evaluated by one function."""
+
+    __slots__ = ("fn", "atoms", "compiled")
+
+    def __init__(self, fn: Any) -> None:
+        self.fn, self.compiled = fn, False
+        self.atoms: frozenset[Atom] | None = None  # found when the plan is compiled
+
+
+_Section = tuple[Clause, list[tuple[Any, bool, "RuleState"]]]
+
+
+def _sections(rules: tuple[RuleState, ...]) -> list[_Section]:
+    """A block's rules as runs of one stem: ``(stem, [(φ without its !, negated, rule)])``."""
+    sections: list[_Section] = []
+    for r in rules:
+        if not sections or not (sections[-1][0] is r.stem or sections[-1][0] == r.stem):
+            sections.append((r.stem, []))
+        phi = None if r.phi is None else (r.phi.arg if r._neg else r.phi)
+        sections[-1][1].append((phi, r._neg, r))
+    return sections
+
+
+def _block_atoms(rules: tuple[RuleState, ...]) -> frozenset[Atom]:
+    """The atoms (other than presence) of the conditions of a block's rules."""
+    out: set[Atom] = set()
+    for r in rules:
+        out.update(a for a in atoms_of(r.condition) if a.op not in ("%", "~"))
+    return frozenset(out)
 
 
 class ModelError(ValueError):
@@ -72,6 +118,22 @@ class Pair:
                 self.last_failed)
 
 
+class _ContentKey:
+    """``(condition, action, prediction)`` as a key whose hash is computed once (clauses nest)."""
+
+    __slots__ = ("content", "hash")
+
+    def __init__(self, content: tuple[Clause, str, Clause]) -> None:
+        self.content = content
+        self.hash = hash(content)
+
+    def __hash__(self) -> int:
+        return self.hash
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _ContentKey) and self.content == other.content
+
+
 class RuleState:
     """A rule in the model and what the engine knows about it.
 
@@ -85,6 +147,7 @@ class RuleState:
     __slots__ = (
         "rule", "stem", "phi", "p0", "feature", "base", "surprise", "pair", "weight",
         "fired", "failed", "born", "origin", "seq", "_phi_fn", "_neg", "_pred_fn", "_abstract",
+        "_key",
     )
 
     def __init__(
@@ -117,6 +180,7 @@ class RuleState:
         self._phi_fn: Condition | None = None
         self._neg = False
         self._pred_fn: Prediction | None = None
+        self._key: _ContentKey | None = None  # (condition, action, prediction), hashed once
 
     # ---- the public face
     @property
@@ -170,6 +234,13 @@ class RuleState:
         return f"<RuleState {self.status} {self.name}>"
 
 
+def _content_key(rs: RuleState) -> _ContentKey:
+    key = rs._key
+    if key is None:
+        key = rs._key = _ContentKey((rs.condition, rs.action, rs.prediction))
+    return key
+
+
 def split_condition(condition: Clause, stem: Clause) -> Clause | None:
     """The ``φ`` of ``C0 & φ``: the condition without its stem, or ``None`` if it is the stem."""
     if condition == stem:
@@ -198,15 +269,21 @@ class Model:
     def __init__(self, tolerances: Tolerances | None = None) -> None:
         self.tol = tolerances if tolerances is not None else Tolerances()
         self._rules: dict[str, RuleState] = {}
-        self._match: dict[str, dict[Clause, list[RuleState]]] = {}
+        # action -> stem -> its predicting rules in the order made (a dict: an ordered set)
+        self._match: dict[str, dict[Clause, dict[RuleState, None]]] = {}
         self._stem_fns: dict[Clause, Condition] = {}
         self._cond_fns: dict[Clause, Condition] = {}
         self._pred_fns: dict[Clause, Prediction] = {}
         self._atom_fns: dict[Atom, Condition] = {}
-        self._units: dict[str, tuple[int, list]] = {}
+        self._plain_atoms: dict[Atom, Condition] = {}  # atoms' functions without memory
+        self._plans: dict[str, _Plan] = {}  # action -> its matching plan
+        self._blocks: dict[str, dict[tuple[RuleState, ...], _Block]] = {}  # action -> its blocks
+        self._action_versions: dict[str, int] = {}
         self._change_fns: dict[Atom, Prediction] = {}
         self._by_feature: dict[tuple[str, str], list[str]] = {}
-        self._content: dict[tuple[Clause, str, Clause], str] = {}
+        self._by_action: dict[str, list[str]] = {}
+        self._statuses: dict[tuple[str, str], dict[str, int]] = {}  # (action, feature) -> counts
+        self._content: dict[_ContentKey, str] = {}
         self.lineage: nx.DiGraph = nx.DiGraph()
         self.scenes: dict[str, Scene] = {}
         self._scene_dicts: dict[str, SceneDict] = {}
@@ -242,16 +319,26 @@ class Model:
         self, status: str | None = None, action: str | None = None, feature: str | None = None
     ) -> list[RuleState]:
         """Rules in the order they were made, optionally of one status, action or feature."""
-        if action is not None and feature is not None:
-            pool: Any = (self._rules[n] for n in self._by_feature.get((action, feature), ()))
-        else:
-            pool = self._rules.values()
+        rules = self._rules
+        if action is not None:  # the indexes hold the names of an action's rules in order
+            if feature is not None:
+                names = self._by_feature.get((action, feature), ())
+            else:
+                names = self._by_action.get(action, ())
+            if status is None:
+                return [rules[n] for n in names]
+            return [r for r in map(rules.__getitem__, names) if r.rule.status == status]
         return [
-            r for r in pool
-            if (status is None or r.status == status)
-            and (action is None or r.action == action)
+            r for r in rules.values()
+            if (status is None or r.rule.status == status)
             and (feature is None or r.feature == feature)
         ]
+
+    def feature_rules(self, action: str, feature: str, youngest_first: bool = False
+                      ) -> Iterator[RuleState]:
+        """The rules of an action with a feature, one by one, in the order they were made."""
+        names = self._by_feature.get((action, feature), [])
+        return map(self._rules.__getitem__, reversed(names) if youngest_first else names)
 
     def abstract_rules(self, action: str | None = None) -> list[RuleState]:
         """Abstract rules ``C0 -> a -> Px`` for the planner (M6, M11)."""
@@ -267,43 +354,125 @@ class Model:
 
     def find_equal(self, condition: Clause, action: str, prediction: Clause) -> str | None:
         """The name of an active, rejected or trace rule equal to this one, if any."""
-        return self._content.get((condition, action, prediction))
+        return self._content.get(_ContentKey((condition, action, prediction)))
 
     def matching(self, action: str) -> dict[Clause, list[RuleState]]:
         """Predicting rules of an action grouped by stem (the index M1 walks)."""
-        return self._match.get(action, {})
+        return {stem: list(group) for stem, group in self._match.get(action, {}).items()}
 
-    def units(self, action: str) -> list[tuple[Condition, list[tuple]]]:
-        """The matching plan of an action: per stem, its rules as units to evaluate.
+    def match(self, action: str, sd: SceneDict) -> list[RuleState]:
+        """M1: the predicting rules of an action whose condition holds in a scene, in order made.
 
-        A complementary pair whose rules are ``C0 & ψ`` and ``C0 & !ψ`` is one
-        unit ``(ψ, None, first, second)``: ψ is evaluated once and picks one of
-        them. Other rules are ``(φ or None, negated, rule, None)``. Rebuilt when
-        the predicting rules of the action change.
+        Walks the action's matching plan: its predicting rules in the order
+        they were made, cut into blocks of consecutive rules with the same
+        stem (short runs of one stem share a block), each a function that
+        tests the stem once and a pair's φ once. The plan is rebuilt when the
+        predicting rules of the action change, keeping the blocks that did
+        not change. A new block is first evaluated through the rules' compiled
+        closures; once its plan has been used a few times it is compiled into
+        Python code (:func:`evaluate.compile_block`), which is much faster but
+        costs more to make. The answer is the same either way.
         """
-        plan = self._units.get(action)
-        if plan is not None and plan[0] == self.version:
-            return plan[1]
-        out = []
-        for stem, group in self.matching(action).items():
-            units: list[tuple] = []
-            done: set[str] = set()
-            for r in group:
-                if r.name in done:
-                    continue
-                p = r.pair
-                if p is not None and r._phi_fn is not None:
-                    o = self._rules.get(p.other(r.name))
-                    if (o is not None and o.status == r.status and o.stem == stem
-                            and o._phi_fn is r._phi_fn and o._neg != r._neg):
-                        pos, neg = (r, o) if not r._neg else (o, r)
-                        units.append((r._phi_fn, None, pos, neg))
-                        done.add(o.name)
-                        continue
-                units.append((r._phi_fn, r._neg, r, None))
-            out.append((self.stem_fn(stem), units))
-        self._units[action] = (self.version, out)
+        plan = self._plans.get(action)
+        version = self._action_versions.get(action, 0)
+        if plan is None or plan.version != version:
+            plan = self._plans[action] = self._plan(action, version)
+        if plan.pending:
+            plan.uses += 1
+            if plan.uses >= COMPILE_AFTER:
+                self._compile_plan(action, plan)
+        out: list[RuleState] = []
+        ap = out.append
+        for b in plan.blocks:
+            b(sd, ap)
         return out
+
+    def _plan(self, action: str, version: int) -> _Plan:
+        groups = self._match.get(action, {})
+        rules = sorted((r for g in groups.values() for r in g), key=_seq)
+        # runs of one stem; consecutive short runs (a burst of created rules) share a block
+        runs: list[list[RuleState]] = []
+        for r in rules:
+            if runs and (runs[-1][0].stem is r.stem or runs[-1][0].stem == r.stem):
+                runs[-1].append(r)
+            else:
+                runs.append([r])
+        keys: list[tuple[RuleState, ...]] = []
+        short: list[RuleState] = []
+        for run in runs:
+            if len(run) < _SHORT_RUN:
+                short.extend(run)
+                continue
+            if short:
+                keys.append(tuple(short))
+                short = []
+            keys.append(tuple(run))
+        if short:
+            keys.append(tuple(short))
+        old = self._blocks.get(action, {})
+        new: dict[tuple[RuleState, ...], _Block] = {}
+        for key in keys:
+            block = old.get(key)
+            if block is None:
+                block = _Block(self._interpreted(key))
+            new[key] = block
+        self._blocks[action] = new  # a rule is in one block: the keys are distinct, in order
+        pending = any(not b.compiled for b in new.values())
+        return _Plan(version, tuple(b.fn for b in new.values()), pending)
+
+    def _compile_plan(self, action: str, plan: _Plan) -> None:
+        """Compile the blocks of a plan still evaluated through closures."""
+        blocks = self._blocks[action]
+        # an atom in several blocks remembers its answer for the scene; the others need not
+        using: dict[Atom, int] = {}
+        for key, b in blocks.items():
+            if b.atoms is None:
+                b.atoms = _block_atoms(key)
+            for a in b.atoms:
+                using[a] = using.get(a, 0) + 1
+
+        def atom_fn(atom: Atom) -> Condition:
+            if using.get(atom, 0) > 1:
+                return compile_condition(atom, self.tol, self._atom_fns)
+            fn = self._plain_atoms.get(atom)
+            if fn is None:
+                fn = self._plain_atoms[atom] = compile_condition(atom, self.tol)
+            return fn
+
+        for key, b in blocks.items():
+            if not b.compiled:
+                b.fn = compile_block(_sections(key), atom_fn, self._clause_fn)
+                b.compiled = True
+        plan.blocks = tuple(b.fn for b in blocks.values())
+        plan.pending = False
+
+    def _interpreted(self, rules: tuple[RuleState, ...]) -> Any:
+        """A block evaluated through the rules' compiled closures (what a new block starts as)."""
+        sections = []
+        for stem, entries in _sections(rules):
+            runs: list[tuple[Any, list[RuleState], list[RuleState]]] = []
+            last = None
+            for phi, neg, r in entries:
+                if phi is None or last is None or last != phi:
+                    runs.append((None if phi is None else r._phi_fn, [], []))
+                    last = phi
+                runs[-1][2 if neg else 1].append(r)
+            sections.append((self.stem_fn(stem), tuple(runs)))
+
+        def block(sd: SceneDict, ap: Any) -> None:
+            for stem_fn, runs in sections:
+                if stem_fn(sd):
+                    for fn, yes, no in runs:
+                        for r in (yes if fn is None or fn(sd) else no):
+                            ap(r)
+
+        return block
+
+    def _clause_fn(self, clause: Clause) -> Condition:
+        fn = self._cond_fns.get(clause)
+        if fn is None:
+            fn = self._cond_fns[clause] = compile_condition(clause, self.tol, self._atom_fns)
+        return fn
 
     def stem_fn(self, stem: Clause) -> Condition:
         fn = self._stem_fns.get(stem)
@@ -395,6 +564,8 @@ class Model:
         rs.seq = self._seq
         self._rules[rs.name] = rs
         self._by_feature.setdefault((rs.action, rs.feature), []).append(rs.name)
+        self._by_action.setdefault(rs.action, []).append(rs.name)
+        self._count(rs, 1)
         self._compile(rs)
         self._index(rs)
         data = {"rule": rs.rule, "status": rs.status, "born": rs.born, "origin": rs.origin,
@@ -437,7 +608,7 @@ class Model:
         return rs._phi_fn is None or rs._phi_fn(sd) != rs._neg
 
     def _index(self, rs: RuleState) -> None:
-        key = (rs.condition, rs.action, rs.prediction)
+        key = _content_key(rs)
         if rs.status in BLOCKING:
             self._content.setdefault(key, rs.name)
         elif self._content.get(key) == rs.name:
@@ -446,25 +617,42 @@ class Model:
         group = groups.get(rs.stem)
         if rs.status in PREDICTING:
             if group is None:
-                group = groups[rs.stem] = []
+                group = groups[rs.stem] = {}
             if rs not in group:
-                if not group or group[-1].seq < rs.seq:
-                    group.append(rs)  # the usual case: a new rule is the youngest
+                if not group or next(reversed(group)).seq < rs.seq:
+                    group[rs] = None  # the usual case: a new rule is the youngest
                 else:
-                    insort(group, rs, key=_seq)
-                self.version += 1
+                    ordered = sorted([*group, rs], key=_seq)
+                    group.clear()
+                    group.update(dict.fromkeys(ordered))
+                self._changed(rs.action)
         elif group is not None and rs in group:
-            group.remove(rs)
+            del group[rs]
             if not group:
                 del groups[rs.stem]
-            self.version += 1
+            self._changed(rs.action)
+
+    def _changed(self, action: str) -> None:
+        """The predicting rules of an action changed: its matching plan is out of date."""
+        self.version += 1
+        self._action_versions[action] = self._action_versions.get(action, 0) + 1
+
+    def _count(self, rs: RuleState, n: int) -> None:
+        counts = self._statuses.setdefault((rs.action, rs.feature), {})
+        counts[rs.rule.status] = counts.get(rs.rule.status, 0) + n
+
+    def status_count(self, action: str, feature: str, status: str) -> int:
+        """How many rules of an action with a feature have a status (as ``len(rules(...))``)."""
+        return self._statuses.get((action, feature), {}).get(status, 0)
 
     def set_status(self, rs: RuleState, status: str, step: int, reason: str | None = None,
                    detail: str | None = None) -> None:
         """Change a rule's status everywhere: the term, the indexes, the lineage node."""
         if status not in STATUSES:
             raise ModelError(f"unknown status {status!r}")
+        self._count(rs, -1)
         rs.rule = replace(rs.rule, status=status)
+        self._count(rs, 1)
         self._index(rs)
         node = self.lineage.nodes[rs.name]
         node["rule"] = rs.rule
@@ -474,23 +662,25 @@ class Model:
 
     def purge(self, rs: RuleState, step: int, reason: str) -> None:
         """Forget a rule so that it no longer blocks relearning; its lineage node stays."""
-        key = (rs.condition, rs.action, rs.prediction)
+        key = _content_key(rs)
         if self._content.get(key) == rs.name:
             del self._content[key]
         groups = self._match.get(rs.action, {})
         group = groups.get(rs.stem)
         if group is not None and rs in group:
-            group.remove(rs)
+            del group[rs]
             if not group:
                 del groups[rs.stem]
-            self.version += 1
+            self._changed(rs.action)
         del self._rules[rs.name]
+        self._count(rs, -1)
         for other in self._rules.values():  # a purged abstract rule no longer belongs to its pairs
             if other.pair is not None and other.pair.abstract == rs.name:
                 other.pair.abstract = None
-        names = self._by_feature.get((rs.action, rs.feature))
-        if names is not None and rs.name in names:
-            names.remove(rs.name)
+        for names in (self._by_feature.get((rs.action, rs.feature)),
+                      self._by_action.get(rs.action)):
+            if names is not None and rs.name in names:
+                names.remove(rs.name)
         node = self.lineage.nodes[rs.name]
         node["status"] = "purged"
         node["purged"] = {"step": step, "reason": reason, "was": rs.status}
@@ -504,6 +694,9 @@ class Model:
         self._pred_fns.clear()
         self._atom_fns.clear()
         self._change_fns.clear()
+        self._plain_atoms.clear()
+        self._plans.clear()
+        self._blocks.clear()
         for rs in self._rules.values():
             self._compile(rs)
         self.version += 1

@@ -11,7 +11,7 @@ relearning.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable, NamedTuple
+from typing import TYPE_CHECKING, AbstractSet, Iterable, NamedTuple
 
 from .events import Event, Purged, RelevanceChanged
 
@@ -69,12 +69,24 @@ class RelevanceTable:
         self._flags[(feature, action)] = Flag(state, step, reason)
         self.streaks.pop((feature, action), None)
 
-    def note_scene(self, scene: dict) -> None:
-        """Remember the features a scene shows (cheap when they are all known already)."""
+    def irrelevant_to(self, action: str) -> set[str]:
+        """The features flagged irrelevant to an action."""
+        if not self._flags:
+            return set()
+        return {f for (f, a), fl in self._flags.items() if a == action and fl.state == IRRELEVANT}
+
+    def note_scene(self, scene: dict, objects: Iterable[str] | None = None) -> None:
+        """Remember the features a scene shows (cheap when they are all known already).
+
+        With ``objects``, only those objects of the scene (the others are known
+        to be noted already: the learner notes the scene before a transition,
+        then the objects of the scene after that differ from it).
+        """
         shapes = self._shapes
-        for obj, attrs in scene.items():
+        items = scene.items() if objects is None else ((o, scene[o]) for o in objects)
+        for obj, attrs in items:
             known = shapes.get(obj)
-            if known is not None and attrs.keys() <= known:
+            if known is not None and known.issuperset(attrs):
                 continue
             if known is None:
                 known = shapes[obj] = set()
@@ -126,8 +138,9 @@ def all_rejected(model: Model, action: str, features: Iterable[str], step: int) 
     """Scenario 2: every rule of the action with this feature is rejected -> irrelevant."""
     events: list[Event] = []
     for feature in features:
-        live = [r for r in model.rules(None, action, feature) if r.status in ("active", "rejected")]
-        if live and all(r.status == "rejected" for r in live):
+        # some rule active or rejected, and all of those rejected: none active, one rejected
+        if (model.status_count(action, feature, "rejected")
+                and not model.status_count(action, feature, "active")):
             events += flag_irrelevant(
                 model, feature, action, step,
                 f"every rule with feature {feature} for {action} is rejected",
@@ -136,7 +149,8 @@ def all_rejected(model: Model, action: str, features: Iterable[str], step: int) 
 
 
 def failure_streaks(
-    model: Model, action: str, right: set[str], wrong: set[str], step: int, limit: int
+    model: Model, action: str, right: AbstractSet[str], wrong: AbstractSet[str], step: int,
+    limit: int,
 ) -> list[Event]:
     """Scenario 3: a feature whose rules failed in ``limit`` consecutive cycles is irrelevant.
 
@@ -175,7 +189,7 @@ def forced_relevance(
     features flagged irrelevant to the action when the cycle began.
     """
     table = model.relevance
-    if not changed or any(f not in flagged_before for f in changed):
+    if not changed or not flagged_before or any(f not in flagged_before for f in changed):
         return []
     events: list[Event] = []
     for feature in dict.fromkeys(changed):
