@@ -517,7 +517,7 @@ def _character(c: str) -> str | None:
 
 
 def show(text: str) -> str:
-    """Text as it may be shown in a message: invisible characters as U+XXXX."""
+    """Text as it may be shown in a message: each invisible character as its code point (U+200B)."""
     return "".join(c if c.isprintable() else f"U+{ord(c):04X}" for c in text)
 
 

@@ -12,6 +12,7 @@ from sbl_lang.terms import Event, Percept, Scene
 from . import events as E
 from . import vision
 from .arena_script import check_fault
+from .base import Clocked
 from .camera import Camera, NoiseBank
 from .colours import COLOUR_NAMES
 from .overhead import draw_overhead
@@ -21,7 +22,7 @@ from .sensors import ir_value, percept, scalar_value
 from .spec import MOTIONS, ArenaSpec, PlatformSpec, Pose, SensorSpec, disc_inside
 
 
-class ArenaWorld:
+class ArenaWorld(Clocked):
     """A robot in a box with four coloured walls and a hidden platform.
 
     Description
@@ -87,22 +88,6 @@ class ArenaWorld:
         self._image: np.ndarray | None = None
 
     # ---- the World protocol
-
-    @property
-    def actions(self) -> tuple[str, ...]:
-        return tuple(self._actions)
-
-    @property
-    def step(self) -> int:
-        return self._step
-
-    @property
-    def trial(self) -> int:
-        return self._trial
-
-    @property
-    def applied(self) -> tuple[Event, ...]:
-        return self._applied
 
     @property
     def goal(self) -> bool:

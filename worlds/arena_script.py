@@ -410,8 +410,7 @@ def check_fault(fault: E.Fault, spec: ArenaSpec, static: bool = False,
     ``static`` checks a script before it runs (sensors added by any event count as known).
     """
     if isinstance(fault, (E.SwapActions, E.AddAction, E.RemoveAction)):
-        names = (fault.a, fault.b) if isinstance(fault, E.SwapActions) else (fault.action,)
-        for k, a in enumerate(names):
+        for a in E.actions_named(fault):
             if a not in MOTIONS:
                 raise E.EventError(
                     f"unknown action '{a}'{E.suggest(a, MOTIONS)} (an arena robot knows "

@@ -60,3 +60,29 @@ class World(Protocol):
     def render(self, mode: str) -> np.ndarray: ...
 
     def describe_state(self) -> str: ...
+
+
+class Clocked:
+    """The World accessors every world keeps the same way: its actions now, its step, its
+    trial and the events last applied (from ``_actions``, ``_step``, ``_trial``, ``_applied``)."""
+
+    _actions: list[str]
+    _step: int
+    _trial: int
+    _applied: tuple[Event, ...]
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        return tuple(self._actions)
+
+    @property
+    def step(self) -> int:
+        return self._step
+
+    @property
+    def trial(self) -> int:
+        return self._trial
+
+    @property
+    def applied(self) -> tuple[Event, ...]:
+        return self._applied

@@ -156,6 +156,15 @@ IR_OPTIONS = ("max", "noise", "base", "gain")
 SENSOR_KINDS = ("constant", "random", "ir")
 
 
+def actions_named(fault: Fault) -> tuple[str, ...]:
+    """The actions an action fault names (none for other faults)."""
+    if isinstance(fault, SwapActions):
+        return (fault.a, fault.b)
+    if isinstance(fault, (AddAction, RemoveAction)):
+        return (fault.action,)
+    return ()
+
+
 def change_actions(fault: Fault, actions: list[str], effect: dict[str, str]) -> bool:
     """Apply a fault to the actions, the same in every world: True if it was one.
 

@@ -15,12 +15,13 @@ import numpy as np
 from sbl_lang.terms import Event, Percept, Scene
 
 from . import events as E
+from .base import Clocked
 from .scripted_script import ScriptedSpec, check_fault
 from .sensors import Uniforms, percept, scalar_value
 from .spec import SensorSpec
 
 
-class ScriptedWorld:
+class ScriptedWorld(Clocked):
     """A symbolic world written in the language.
 
     Description
@@ -89,22 +90,6 @@ class ScriptedWorld:
         self._scene: Scene | None = None
 
     # ---- the World protocol
-
-    @property
-    def actions(self) -> tuple[str, ...]:
-        return tuple(self._actions)
-
-    @property
-    def step(self) -> int:
-        return self._step
-
-    @property
-    def trial(self) -> int:
-        return self._trial
-
-    @property
-    def applied(self) -> tuple[Event, ...]:
-        return self._applied
 
     @property
     def goal(self) -> bool:

@@ -246,8 +246,7 @@ def sensor_like(spec: ScriptedSpec) -> set[str]:
 def check_fault(fault: E.Fault, spec: ScriptedSpec, static: bool = False) -> None:
     """What a scripted world cannot do: unknown actions, states and sensors; arena-only events."""
     if isinstance(fault, (E.SwapActions, E.AddAction, E.RemoveAction)):
-        names = (fault.a, fault.b) if isinstance(fault, E.SwapActions) else (fault.action,)
-        for a in names:
+        for a in E.actions_named(fault):
             if a not in spec.vocabulary:
                 raise E.EventError(
                     f"unknown action '{a}'{E.suggest(a, spec.vocabulary)} (this world's actions: "
