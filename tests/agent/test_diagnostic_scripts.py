@@ -1,0 +1,48 @@
+"""The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, benchmarks/perfect_places.py) run
+and measure what they say."""
+
+import importlib.util
+from pathlib import Path
+
+from engine import Learner
+from engine.agent import Agent, AgentConfig
+from engine.agent.life import learner_config_for
+from worlds import load_world
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(f"{name}_script", BENCHMARKS / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_aliasing_measurement_reports_every_view(capsys):
+    _load("aliasing").main(["--poses", "40", "--seed", "3"])
+    out = capsys.readouterr().out
+    assert out.startswith("40 poses in water_maze")
+    bands = [line for line in out.splitlines() if line.rstrip().endswith(" deg")]
+    assert sum(int(line.split()[1]) for line in bands) == 40  # each view in one band of distance
+    walls = [line for line in out.splitlines() if line.startswith("views of ")]
+    assert sum(int(line.split(":")[1].split(",")[0]) for line in walls) == 40
+
+
+def test_the_perfect_places_diagnostic_keys_places_by_the_true_pose():
+    pp = _load("perfect_places")
+    world = load_world(None)
+    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2))
+    places = pp.PosePlaces(world, 8.0, 30.0, features=agent.planner.features)
+    agent.planner.places = places
+    agent.start()
+    steps = []
+    for _ in range(12):
+        before = places.key()
+        rec = agent.cycle(explore_only=True)
+        steps.append((before, rec.action, places.key()))
+    # every edge goes from the cell of the pose before the action to the cell after it
+    for before, action, after in steps:
+        assert places.index[after] in places.edges[(places.index[before], action)]
+    assert len(places) == len({k for b, _, a in steps for k in (b, a)})
+    assert places.place_of(agent.scene) == places.index[places.key()]
