@@ -12,10 +12,13 @@ import csv
 import io
 import json
 import os
+import signal
 import tempfile
+import threading
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 from sbl_lang.files import write_atomic, write_bytes_atomic
 
@@ -134,6 +137,53 @@ def run(
     on_trial: Callable[[TrialRecord], None] | None = None,
 ) -> RunResult:
     """Run the agent and write what it learned. Ctrl-C stops the run and still saves."""
+    with stop_on_ctrl_c() as stop_asked:
+
+        def step(rec: StepRecord) -> None:
+            if progress:
+                progress(rec)
+            if stop_asked():
+                raise KeyboardInterrupt  # here, between cycles, where nothing swallows it
+
+        return _run(agent, steps, trials, out, save, log, step, on_trial)
+
+
+@contextmanager
+def stop_on_ctrl_c() -> Iterator[Callable[[], bool]]:
+    """While the block runs, Ctrl-C asks the run to stop after the current cycle.
+
+    A KeyboardInterrupt raised wherever the signal lands can be lost (inside a
+    finaliser it is only printed), so the first Ctrl-C sets a flag the run checks
+    after every cycle; a second one interrupts at once. Outside the main thread
+    (where signals cannot be caught) Python's default stays.
+    """
+    asked = [False]
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+
+    def on_sigint(signum: int, frame: Any) -> None:
+        if asked[0]:
+            raise KeyboardInterrupt
+        asked[0] = True
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield lambda: asked[0]
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _run(
+    agent: Agent,
+    steps: int | None,
+    trials: int | None,
+    out: Path | None,
+    save: Path | None,
+    log: EventLog | None,
+    progress: Callable[[StepRecord], None],
+    on_trial: Callable[[TrialRecord], None] | None,
+) -> RunResult:
     files: list[Path] = []
     world = agent.world
     overhead = "overhead" in getattr(world, "render_modes", ())

@@ -121,7 +121,13 @@ def test_ctrl_c_saves_what_was_learned_so_far_and_says_where(tmp_path):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     p = subprocess.Popen([sys.executable, "-m", "engine", "run", MAZE, "--steps", "1000000", "--out", str(out), "-q"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(4)
+    # the output folder is made once the files are checked, just before the run starts;
+    # wait for it rather than for a fixed time, so a slow machine does not interrupt the imports
+    deadline = time.monotonic() + 120
+    while not out.exists() and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert out.exists(), p.communicate()[1]
+    time.sleep(2)  # into the run
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=60)
     assert p.returncode == 130, stderr
@@ -154,3 +160,24 @@ def test_goal_files_are_loaded_before_the_run_and_checked(tmp_path, capsys):
     code, _, err = _run(["run", MAZE, "--goal", str(bad), "--out", str(tmp_path / "o2")], capsys)
     assert code == 2 and f"{bad}:2:1: error: a goal file holds goal statements" in err
     assert not (tmp_path / "o2").exists()
+
+
+def test_ctrl_c_stops_the_run_after_the_cycle_it_came_in(tmp_path):
+    from engine.agent import Agent, AgentConfig
+    from engine.experiments import run
+    from worlds import load_world
+
+    agent = Agent(load_world(MAZE), config=AgentConfig(seed=2))
+    seen = []
+
+    def progress(rec):
+        seen.append(rec.step)
+        if len(seen) == 5:
+            os.kill(os.getpid(), signal.SIGINT)  # as a terminal's Ctrl-C would
+
+    before = signal.getsignal(signal.SIGINT)
+    result = run(agent, steps=10_000, out=tmp_path, progress=progress)
+    assert result.interrupted
+    assert agent.actions_taken == 5 == len(seen)  # no cycle after the one Ctrl-C came in
+    assert signal.getsignal(signal.SIGINT) is before  # the handler is put back
+    assert Learner.load(tmp_path / "model.sbl").step == 5
