@@ -14,7 +14,6 @@ import json
 import os
 import signal
 import tempfile
-import threading
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -150,24 +149,24 @@ def run(
 
 @contextmanager
 def stop_on_ctrl_c() -> Iterator[Callable[[], bool]]:
-    """While the block runs, Ctrl-C asks the run to stop after the current cycle.
+    """While the block runs, Ctrl-C asks for a stop instead of interrupting; the block asks back.
 
-    A KeyboardInterrupt raised wherever the signal lands can be lost (inside a
-    finaliser it is only printed), so the first Ctrl-C sets a flag the run checks
-    after every cycle; a second one interrupts at once. Outside the main thread
-    (where signals cannot be caught) Python's default stays.
+    A KeyboardInterrupt raised wherever the signal lands could leave the model
+    half rewritten (inside ``Learner.observe``) or be lost, so Ctrl-C only sets
+    a flag, which the run checks between two cycles. Outside the main thread
+    (where signals cannot be caught) Python's default stays and the flag never
+    goes up.
     """
     asked = [False]
-    if threading.current_thread() is not threading.main_thread():
-        yield lambda: False
-        return
 
     def on_sigint(signum: int, frame: Any) -> None:
-        if asked[0]:
-            raise KeyboardInterrupt
         asked[0] = True
 
-    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        previous = signal.signal(signal.SIGINT, on_sigint)
+    except ValueError:  # not the main thread
+        yield lambda: False
+        return
     try:
         yield lambda: asked[0]
     finally:

@@ -8,14 +8,13 @@ interface; the engine core never sees the world.
 
 from __future__ import annotations
 
-import contextlib
-import signal
-from typing import TYPE_CHECKING, Any, Iterator
+from typing import TYPE_CHECKING, Any
 
 from sbl_lang.errors import SblError
 from sbl_lang.printer import format_percepts
 from sbl_lang.terms import Goal, Scene
 
+from ..experiments import stop_on_ctrl_c
 from . import words as W
 from .args import CommandError, Word, did_you_mean
 from .model_commands import action_arg, scene_arg, summary
@@ -118,8 +117,6 @@ def _run(session: Session, call: Call) -> None:
         raise CommandError(f"the number of steps must be at least 1, not {n}", word.column)
     agent = session.agent
     done = [0, 0]  # steps, surprises
-    stop = [False]
-
     def progress(rec: Any) -> None:
         done[0] += 1
         done[1] += rec.surprises
@@ -136,12 +133,12 @@ def _run(session: Session, call: Call) -> None:
         session.say(f"step {rec.step:<4} {rec.action:<10} {how:<8} {', '.join(bits)}")
         for line in _flush_notes(session):
             session.say(line)
-        if stop[0]:  # Ctrl-C is honoured between cycles, never inside one
+        if stop_asked():  # Ctrl-C is honoured between cycles, never inside one
             raise _Stopped
 
     start = session.world.step
     interrupted = False
-    with _interrupt_sets(stop):
+    with stop_on_ctrl_c() as stop_asked:
         try:
             agent.run_steps(n, progress)
         except _Stopped:
@@ -157,27 +154,6 @@ def _run(session: Session, call: Call) -> None:
 
 class _Stopped(Exception):
     """Ctrl-C during :run, raised between two cycles."""
-
-
-@contextlib.contextmanager
-def _interrupt_sets(flag: list[bool]) -> Iterator[None]:
-    """While running, Ctrl-C sets ``flag`` instead of interrupting a cycle half-way.
-
-    A KeyboardInterrupt inside ``Learner.observe`` could leave the model half
-    rewritten; the run checks the flag after each cycle instead.
-    """
-    def handler(signum: int, frame: Any) -> None:
-        flag[0] = True
-
-    try:
-        old = signal.signal(signal.SIGINT, handler)
-    except ValueError:  # not the main thread: no handler, Ctrl-C works as usual
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
 
 
 @command("fault", ":fault EVENT", "inject a fault or change into the world now",
