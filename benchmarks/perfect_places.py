@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from collections import Counter, deque
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the project before benchmarks/engine.py
@@ -72,12 +71,7 @@ class PosePlaces(PlaceGraph):
     def add(self, before, action, after) -> tuple[int, int]:
         p = self._id(self.before if self.before is not None else self.key(), True)
         q = self._id(self.key(), True)
-        seen = self._recent.setdefault((p, action), deque(maxlen=self.memory))
-        seen.append(q)
-        self.edges[(p, action)] = Counter(seen)
-        self.visits[q] += 1
-        self._version += 1
-        return p, q
+        return self.link(p, action, q)
 
     def best_action(self, scene, targets, actions, neighbours=5, reach=1.0, allowed=None):
         """The action with the fewest expected actions to the goal from the true cell."""

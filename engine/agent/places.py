@@ -139,6 +139,10 @@ class PlaceGraph:
         p = self.place_of(before)
         q = self.place_of(after)
         assert p is not None and q is not None
+        return self.link(p, action, q)
+
+    def link(self, p: int, action: str, q: int) -> tuple[int, int]:
+        """Record that ``action`` led from place ``p`` to place ``q`` (the latest outcomes are kept)."""
         seen = self._recent.setdefault((p, action), deque(maxlen=self.memory))
         seen.append(q)
         self.edges[(p, action)] = Counter(seen)
