@@ -21,14 +21,15 @@ import math
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the project before benchmarks/engine.py
+# the project comes before benchmarks/, whose engine.py would shadow the engine package
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from engine import Learner  # noqa: E402
-from engine.agent import Agent, AgentConfig  # noqa: E402
-from engine.agent.life import learner_config_for  # noqa: E402
-from engine.agent.planner import PlanConfig  # noqa: E402
-from engine.agent.places import PlaceGraph  # noqa: E402
-from worlds import load_world  # noqa: E402
+from engine import Learner
+from engine.agent import Agent, AgentConfig
+from engine.agent.life import learner_config_for
+from engine.agent.places import PlaceGraph
+from engine.agent.planner import PlanConfig
+from worlds import load_world
 
 
 class PosePlaces(PlaceGraph):
@@ -49,7 +50,11 @@ class PosePlaces(PlaceGraph):
 
     def key(self) -> tuple[int, int, int]:
         x, y, h = tuple(self.world.physics.pose)[:3]
-        return int(x // self.cell), int(y // self.cell), int(((h + self.heading / 2) % 360) // self.heading)
+        return (
+            int(x // self.cell),
+            int(y // self.cell),
+            int(((h + self.heading / 2) % 360) // self.heading),
+        )
 
     def __len__(self) -> int:
         return len(self.visits)
@@ -98,8 +103,9 @@ def run(seed: int, cell: float | None, heading: float, values: str = "likely") -
     config = AgentConfig(seed=seed, plan=PlanConfig(place_values=values))
     agent = Agent(world, Learner(learner_config_for(world)), config)
     if cell is not None:
-        agent.planner.places = PosePlaces(world, cell, heading, features=agent.planner.features,
-                                          values=values)
+        agent.planner.places = PosePlaces(
+            world, cell, heading, features=agent.planner.features, values=values
+        )
     return agent.run_trials(9)
 
 
@@ -111,21 +117,37 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", default="1,2,3,4", help="comma-separated seeds (default 1,2,3,4)")
     ap.add_argument("--cell", type=float, default=4.0, help="cell side in inches (default 4)")
-    ap.add_argument("--heading", type=float, default=30.0, help="cell width in degrees of heading (default 30)")
-    ap.add_argument("--values", choices=("likely", "expected"), default="likely",
-                    help="how places are valued (PlanConfig.place_values; default likely)")
+    ap.add_argument(
+        "--heading", type=float, default=30.0, help="cell width in degrees of heading (default 30)"
+    )
+    ap.add_argument(
+        "--values",
+        choices=("likely", "expected"),
+        default="likely",
+        help="how places are valued (PlanConfig.place_values; default likely)",
+    )
     args = ap.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
-    print(f"E5 in the built-in water maze, trials 5-9 over the oracle; true-pose cells {args.cell:g} in x "
-          f"{args.heading:g} deg")
+    print(
+        f"E5 in the built-in water maze, trials 5-9 over the oracle; true-pose cells {args.cell:g} in x "
+        f"{args.heading:g} deg"
+    )
     own, perfect = [], []
     for seed in seeds:
-        a, b = run(seed, None, args.heading, args.values), run(seed, args.cell, args.heading, args.values)
+        a, b = (
+            run(seed, None, args.heading, args.values),
+            run(seed, args.cell, args.heading, args.values),
+        )
         own.append(late(a))
         perfect.append(late(b))
-        print(f"seed {seed}: own places {' '.join(str(t.actions) for t in a)} ({own[-1]:.1f}); "
-              f"true-pose places {' '.join(str(t.actions) for t in b)} ({perfect[-1]:.1f})", flush=True)
-    print(f"mean: own places {sum(own) / len(own):.1f}, true-pose places {sum(perfect) / len(perfect):.1f}")
+        print(
+            f"seed {seed}: own places {' '.join(str(t.actions) for t in a)} ({own[-1]:.1f}); "
+            f"true-pose places {' '.join(str(t.actions) for t in b)} ({perfect[-1]:.1f})",
+            flush=True,
+        )
+    print(
+        f"mean: own places {sum(own) / len(own):.1f}, true-pose places {sum(perfect) / len(perfect):.1f}"
+    )
 
 
 if __name__ == "__main__":
