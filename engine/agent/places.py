@@ -206,19 +206,21 @@ class PlaceGraph:
     def steps_to(self, targets: set[int]) -> dict[int, float]:
         """Backward from the goal places: the expected cost of reaching them from every place.
 
-        Dijkstra over the reversed edges; a step costs one action plus ``-log`` of
-        how often it led where it is taken to lead.
+        ``values`` says how (see :meth:`_likely` and :meth:`_expected`); the answer
+        is remembered until the graph changes.
         """
         key = (frozenset(targets), self._version)
-        hit = self._steps.get(key)
-        if hit is not None:
-            return hit
-        if self.values == "expected":
-            dist = self._expected(targets)
+        dist = self._steps.get(key)
+        if dist is None:
+            dist = self._expected(targets) if self.values == "expected" else self._likely(targets)
             if len(self._steps) > 16:
                 self._steps.clear()
             self._steps[key] = dist
-            return dist
+        return dist
+
+    def _likely(self, targets: set[int]) -> dict[int, float]:
+        """Dijkstra over the reversed edges; a step costs one action plus ``-log`` of
+        how often it led where it is taken to lead."""
         into: dict[int, list[tuple[int, float]]] = {}
         for (p, a), out in self.edges.items():
             total = sum(out.values())
@@ -235,9 +237,6 @@ class PlaceGraph:
                 if c + w < dist.get(p, math.inf) - 1e-12:
                     dist[p] = c + w
                     heapq.heappush(heap, (c + w, p))
-        if len(self._steps) > 16:
-            self._steps.clear()
-        self._steps[key] = dist
         return dist
 
     def _expected(self, targets: set[int], sweeps: int = 200) -> dict[int, float]:
@@ -250,13 +249,12 @@ class PlaceGraph:
         n = len(self)
         if n == 0 or not self.edges:
             return {t: 0.0 for t in targets}
-        src, grp, dst, prob = [], [], [], []
+        grp, dst, prob = [], [], []
         groups: list[int] = []
         for g, ((p, a), out) in enumerate(sorted(self.edges.items())):
             total = sum(out.values())
             groups.append(p)
             for q, c in out.items():
-                src.append(p)
                 grp.append(g)
                 dst.append(q)
                 prob.append(c / total)

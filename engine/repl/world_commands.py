@@ -117,6 +117,7 @@ def _run(session: Session, call: Call) -> None:
         raise CommandError(f"the number of steps must be at least 1, not {n}", word.column)
     agent = session.agent
     done = [0, 0]  # steps, surprises
+
     def progress(rec: Any) -> None:
         done[0] += 1
         done[1] += rec.surprises
