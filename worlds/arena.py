@@ -17,6 +17,7 @@ from .camera import Camera, NoiseBank
 from .colours import COLOUR_NAMES
 from .overhead import draw_overhead
 from .physics import ArenaPhysics
+from .physics import motions as nominal_motions
 from .platform import covers, moved
 from .sensors import ir_value, percept, scalar_value
 from .spec import MOTIONS, ArenaSpec, PlatformSpec, Pose, SensorSpec, disc_inside
@@ -203,6 +204,18 @@ class ArenaWorld(Clocked):
     def trajectory(self) -> tuple[tuple[tuple[float, float], ...], ...]:
         """The robot's path in the current trial: polylines (a teleport starts a new one)."""
         return tuple(tuple(line) for line in self._trajectory)
+
+    @property
+    def motions(self) -> dict[str, tuple[float, float]]:
+        """What each action offered now commands, nominally: (inches ahead, degrees left).
+
+        The robot's efference copy, for path integration: the motor command an
+        action name is wired to in the robot's design, not what the motors did
+        (noise, slip and walls are not in it) and not a sensed pose. A swap fault
+        rewires the motors without changing it, as a crossed cable would.
+        """
+        nominal = nominal_motions(self.spec.robot)
+        return {a: (nominal[a].distance, nominal[a].turn) for a in self._actions}
 
     def effect(self, action: str) -> str:
         """The motion an action name drives now (swaps change it)."""

@@ -85,7 +85,7 @@ class GoalList:
                 out[p.name] = attrs
         return out
 
-    def similar(self, scene: Scene, goal: Goal) -> bool:
+    def similar(self, scene: Scene, goal: Goal | Scene) -> bool:
         a, b = self._view(scene.percepts), self._view(goal.percepts)
         if set(a) != set(b):
             return False

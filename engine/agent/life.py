@@ -28,6 +28,7 @@ from sbl_lang.terms import Goal, Scene
 from ..learner import Learner, LearnerConfig
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity
+from .homing import Homing, HomingConfig
 from .planner import PlanConfig, Planner
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations, IR readings
@@ -53,7 +54,9 @@ class AgentConfig:
     ``track_budget`` caps the actions spent tracking one goal scene before it
     counts as tried; ``patience`` is how many planned actions in a row may
     fail to bring the tracked scene closer before the agent calls it an
-    oscillation and breaks it with ``burst`` exploratory actions.
+    oscillation and breaks it with ``burst`` exploratory actions;
+    ``homing`` is path integration back to where the goal signal came, in a
+    world that offers its actions' nominal motions (engine/agent/homing.py).
     """
 
     seed: int = 0
@@ -64,6 +67,7 @@ class AgentConfig:
     burst: int = 1
     plan: PlanConfig = field(default_factory=PlanConfig)
     similarity: Similarity = field(default_factory=Similarity)
+    homing: HomingConfig = field(default_factory=HomingConfig)
 
 
 def describe_goal(world: Any) -> str:
@@ -141,8 +145,12 @@ class Agent:
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
         self._place: int | None = None
-        #: how the last action was chosen: places, rules, search, explore or given
+        #: how the last action was chosen: home, places, rules, search, explore or given
         self.via = "explore"
+        motions = getattr(world, "motions", None)
+        #: path integration, in a world that says what its actions command (None: not offered)
+        self.homing = (Homing(motions, self.goals.similar, self.rng, self.config.homing)
+                       if motions is not None and self.config.homing.enabled else None)
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -186,6 +194,7 @@ class Agent:
     def start(self, seed: int | None = None) -> Scene:
         self.scene = self.world.reset(seed=self.config.seed if seed is None else seed)
         self._world_events()
+        self._begin_homing()
         return self.scene
 
     def next_trial(self) -> Scene:
@@ -194,7 +203,21 @@ class Agent:
         self.goals.tried.clear()
         self.goals.current = None
         self._reset_tracking()
+        self._begin_homing()
         return self.scene
+
+    def _begin_homing(self) -> None:
+        if self.homing is None or self.scene is None:
+            return
+        self.homing.motions = self.world.motions
+        h = self.homing
+        start = h.begin_trial(self.scene, self.planner.places.place_of(self.scene, create=False))
+        if h.goal is not None and not self.goals.moved:
+            where = "a start seen before" if start.trials else "a new start"
+            self.emit({"kind": "goal-homing", "goal": None,
+                       "detail": f"{where}; the goal signal came at ({h.goal[0]:.1f}, {h.goal[1]:.1f}) "
+                                 f"in the agent's frame, here is ({h.x:.1f}, {h.y:.1f})"
+                                 + ("" if h.sure else ", not sure yet")})
 
     def _reset_tracking(self) -> None:
         self._tracking_steps = 0
@@ -214,6 +237,13 @@ class Agent:
         assert scene is not None
         actions = self.world.actions
         self.via = "explore"
+        if not explore_only and not self.goals.moved and self.homing is not None:
+            step, missed = self.homing.choose(lambda a: a in actions and self.advice_factor(scene, a) > 0)
+            if missed is not None:
+                self.emit({"kind": "goal-home-missed", "goal": None, "detail": missed})
+            if step is not None:
+                self.via = "home"
+                return step, True, None
         if not explore_only and self.goals.moved:
             step = self._search(scene, actions)
             if step is not None:
@@ -344,6 +374,10 @@ class Agent:
             self._tracking_steps += 1
         on_goal = bool(self.world.goal)
         place = self.planner.places.place_of(after, create=False)
+        if self.homing is not None:
+            self.homing.motions = self.world.motions
+            blocked = self.planner.places.between(before, after) < self.config.homing.blocked
+            self.homing.moved_by(action, blocked, on_goal, place)
         if place is not None:
             self._searched.add(place)
         if on_goal:
@@ -426,6 +460,8 @@ class Agent:
                 rec = self.cycle(explore_only=True)
                 if progress:
                     progress(rec)
+        if self.homing is not None:
+            self.homing.end_trial(reached)
         record = TrialRecord(trial, start, platform, seek_actions, oracle, reached, first, world.step)
         self.emit({"kind": "trial-end", "actions": seek_actions, "oracle": oracle, "reached": reached})
         return record

@@ -110,8 +110,20 @@ class PlaceGraph:
         m = len(self.objects)
         present = np.pad(present, (0, m - present.shape[0]))
         vals = np.pad(vals, ((0, m - vals.shape[0]), (0, 0)), constant_values=np.nan)
+        return self._distance(self._present, self._vals, present, vals)
+
+    def between(self, a: Scene, b: Scene) -> float:
+        """The scene distance between two scenes, in the measure places are made with."""
+        pa, va = self.vector(a)
+        pb, vb = self.vector(b)
+        m = len(self.objects)
+        pa = np.pad(pa, (0, m - pa.shape[0]))
+        va = np.pad(va, ((0, m - va.shape[0]), (0, 0)), constant_values=np.nan)
+        return float(self._distance(pa[None, :], va[None, :, :], pb, vb)[0])
+
+    def _distance(self, P: np.ndarray, V: np.ndarray, present: np.ndarray, vals: np.ndarray) -> np.ndarray:
+        """The distance from one scene vector to each of the rows ``P``, ``V``."""
         obj, att = self._mask()
-        P, V = self._present, self._vals
         mismatch = (P != present[None, :]) & obj[None, :]
         d = self.presence * mismatch.sum(axis=1)
         both = P & present[None, :] & obj[None, :]

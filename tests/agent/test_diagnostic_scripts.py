@@ -6,6 +6,7 @@ from pathlib import Path
 
 from engine import Learner
 from engine.agent import Agent, AgentConfig
+from engine.agent.homing import HomingConfig
 from engine.agent.life import learner_config_for
 from worlds import load_world
 
@@ -32,7 +33,7 @@ def test_the_aliasing_measurement_reports_every_view(capsys):
 def test_the_perfect_places_diagnostic_keys_places_by_the_true_pose():
     pp = _load("perfect_places")
     world = load_world(None)
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2))
+    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2, homing=HomingConfig(enabled=False)))
     places = pp.PosePlaces(world, 8.0, 30.0, features=agent.planner.features)
     agent.planner.places = places
     agent.start()

@@ -1,0 +1,327 @@
+"""Heading straight for where the goal signal came: localisation in the agent's own map.
+
+A rat in the water maze does not only steer by the cues on the walls: it also
+keeps track of its own movements (path integration) and knows where in the
+room the platform was. The agent does the same when its world offers an
+*efference copy*, the nominal motion each action name commands
+(``world.motions``: inches ahead, degrees left; the arena has it, scripted
+worlds do not):
+
+- its frame is the first start's (the robot at the origin, heading 0); a
+  particle filter over poses in that frame (engine/agent/localise.py) moves by
+  the commanded motions and is weighed by the views, against the map of where
+  each place was seen; a drive whose scene did not change (the robot pushing
+  against a wall) moves it by nothing;
+- where the goal signal came is remembered in the frame: the mean of the
+  filter's estimates with the signal on, fused with what it remembered when
+  they agree and replacing it when they do not and homing missed it (the goal
+  moved) or the new one is the surer;
+- each start is recognised by its scene (the goal list's similarity); a start
+  seen before begins the filter at its pose, a new one begins it lost (guesses
+  drawn from the map), and its pose is learned once the filter is sure;
+- when the filter is sure of the pose and the goal position is known, the
+  agent turns towards it and drives; arriving within ``arrive`` inches without
+  the signal, it searches rings around it; when that fails too (or takes more
+  than ``budget`` actions) homing missed, and the agent goes back to its goal
+  scenes for the rest of the trial. While the filter is unsure, the goal scenes
+  and the places lead.
+
+Nothing here reads the world's pose: the estimates are the agent's own, and
+they drift with the noise and slip of the motors and slide with walls, which is
+why a miss falls back on the goal scenes. A fault that rewires the motors (a
+swap) makes the commanded motions wrong; the views then disagree with them and
+the filter stays unsure, so the goal scenes lead until the rules are relearned.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+import numpy as np
+
+from sbl_lang.terms import Scene
+
+from .localise import LocaliseConfig, ParticleFilter, ViewMap
+
+
+@dataclass
+class HomingConfig:
+    """How the agent homes.
+
+    ``blocked``: a scene distance under which a drive counts as blocked by a
+    wall; ``arrive``: inches from a point that count as there; ``rings`` and
+    ``ring_points``: the circles around the remembered position searched when
+    the signal is not there (inches, and points on each); ``budget``: the
+    actions homing and its search may take in a trial; ``moved``: how many
+    standard deviations a new goal position may be from the remembered one and
+    still be the same place; ``sure`` (inches) and ``sure_heading`` (degrees):
+    the filter's spread under which the agent starts homing, ``keep`` and
+    ``keep_heading`` the spread under which it goes on; ``guess``: the share of
+    the weight near the likeliest guess with which the agent homes on that
+    guess while it is not sure (1: never); ``mapped``: the spread
+    (inches) under which the filter's estimate enters the map.
+    """
+
+    enabled: bool = True
+    blocked: float = 0.03
+    arrive: float = 3.0
+    rings: tuple[float, ...] = (7.0, 14.0)
+    ring_points: tuple[int, ...] = (6, 12)
+    budget: int = 60
+    moved: float = 3.0
+    sure: float = 5.0
+    sure_heading: float = 15.0
+    keep: float = 9.0
+    keep_heading: float = 25.0
+    guess: float = 0.3
+    mapped: float = 10.0
+    localise: LocaliseConfig = field(default_factory=LocaliseConfig)
+
+
+@dataclass
+class StartMemory:
+    """A start the agent has been put at, and its pose in the agent's frame (None: not known yet)."""
+
+    scene: Scene
+    pose: tuple[float, float, float] | None = None
+    variance: float = math.inf
+    trials: int = 0
+
+
+@dataclass
+class Homing:
+    """The agent's frame, its map of views, its pose guesses, the starts and the goal position."""
+
+    motions: Mapping[str, tuple[float, float]]
+    same_start: Callable[[Scene, Scene], bool]
+    rng: np.random.Generator
+    config: HomingConfig = field(default_factory=HomingConfig)
+    starts: list[StartMemory] = field(default_factory=list)
+    view_map: ViewMap = field(default_factory=ViewMap)
+    #: where the goal signal came, in the agent's frame, and its variance (square inches)
+    goal: tuple[float, float] | None = None
+    goal_variance: float = math.inf
+    start: StartMemory | None = None
+    missed: bool = False
+    homing_steps: int = 0
+    x: float = 0.0
+    y: float = 0.0
+    heading: float = 0.0
+    #: the filter is sure enough of the pose to home, or homes on its likeliest guess
+    sure: bool = False
+    guessing: bool = False
+    #: actions integrated in this life, and in this trial
+    steps: int = 0
+    trial_steps: int = 0
+    _filter: ParticleFilter | None = None
+    _todo: list[tuple[float, float]] = field(default_factory=list)
+    _signal: list[tuple[float, float, float]] = field(default_factory=list)
+    #: the commanded motion summed since the trial began, and the start's pose it gave
+    #: when the filter was first sure in this trial (a new start's pose)
+    _odometry: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    _start_guess: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        self.view_map.keep = self.config.localise.records
+        self._filter = ParticleFilter(self.rng, self.config.localise)
+
+    @property
+    def filter(self) -> ParticleFilter:
+        assert self._filter is not None
+        return self._filter
+
+    # ---- trials
+    def begin_trial(self, scene: Scene, place: int | None) -> StartMemory:
+        """A trial starts here: the start remembered or recorded, the guesses where it is."""
+        self.missed = False
+        self.homing_steps = 0
+        self._signal = []
+        self._odometry = (0.0, 0.0, 0.0)
+        self._start_guess = None
+        self.trial_steps = 0
+        for s in self.starts:
+            if self.same_start(scene, s.scene):
+                self.start = s
+                break
+        else:
+            self.start = StartMemory(scene, (0.0, 0.0, 0.0) if not self.starts else None)
+            self.starts.append(self.start)
+        if self.start.pose is not None:
+            self.filter.at(self.start.pose)
+        else:
+            self.filter.anywhere(self.view_map, place)
+            self.filter.see(self.view_map, place, self.steps - self.config.localise.recent)
+        self._update_estimate(place)
+        return self.start
+
+    def end_trial(self, reached: bool) -> tuple[float, float] | None:
+        """Learn the start's pose if it was new, and where the signal came (None: it never came).
+
+        The filter's estimates with the signal on are averaged, each weighing
+        by the inverse of its variance; the result is fused with the remembered
+        position when they agree (within ``moved`` standard deviations) and
+        replaces it when they do not and homing missed it in this trial (the
+        goal moved) or the new one is the surer.
+        """
+        s = self.start
+        if s is None:
+            return None
+        s.trials += 1
+        if s.pose is None and self._start_guess is not None:  # no signal came: the first sure pose's
+            s.pose = self._start_guess
+        if not reached or not self._signal:
+            return None
+        w = [1.0 / (v + 1.0) for (_, _, v) in self._signal]
+        total = sum(w)
+        gx = sum(p[0] * k for p, k in zip(self._signal, w)) / total
+        gy = sum(p[1] * k for p, k in zip(self._signal, w)) / total
+        var = min(v for (_, _, v) in self._signal) + 1.0
+        if self.goal is None:
+            self.goal, self.goal_variance = (gx, gy), var
+        else:
+            apart = math.dist(self.goal, (gx, gy))
+            if apart <= self.config.moved * math.sqrt(var + self.goal_variance) + self.config.arrive:
+                k = self.goal_variance / (self.goal_variance + var)
+                self.goal = (self.goal[0] + k * (gx - self.goal[0]), self.goal[1] + k * (gy - self.goal[1]))
+                self.goal_variance = (1 - k) * self.goal_variance
+            elif self.missed or var < self.goal_variance:
+                self.goal, self.goal_variance = (gx, gy), var
+        return self.goal
+
+    # ---- moving
+    def moved_by(self, action: str, blocked: bool, on_goal: bool, place: int | None) -> None:
+        """One commanded motion and the view after it: move the guesses, weigh them, map the view."""
+        ahead, turn = self.motions.get(action, (0.0, 0.0))
+        f = self.filter
+        f.move(ahead, turn, blocked)
+        ox, oy, oh = self._odometry
+        oh = oh + math.radians(turn)
+        if ahead and not blocked:
+            ox, oy = ox + ahead * math.cos(oh), oy + ahead * math.sin(oh)
+        self._odometry = (ox, oy, oh)
+        self.steps += 1
+        f.see(self.view_map, place, self.steps - self.config.localise.recent)
+        if on_goal and self.goal is not None:
+            f.near(self.goal, self.goal_variance + self.config.arrive ** 2)
+        first = on_goal and not self._signal
+        spread = self._update_estimate(place)
+        if on_goal and spread <= self.config.mapped:
+            self._signal.append((self.x, self.y, spread * spread))
+        if first and spread <= self.config.mapped:
+            self._start_from_here(spread)
+
+    def _start_from_here(self, spread: float) -> None:
+        """The start's pose: this pose less the motion commanded since the trial began,
+        fused with what was known of it (the first start is the frame's origin and stays)."""
+        s = self.start
+        if s is None or s is self.starts[0]:
+            return
+        guess = self._start_seen_from_here()
+        # the odometry's drift grows with the actions since the start
+        var = spread * spread + 0.5 * self.trial_steps + 1.0
+        if s.pose is None or s.variance == math.inf:
+            s.pose, s.variance = guess, var
+            return
+        k = s.variance / (s.variance + var)
+        px, py, ph = s.pose
+        s.pose = (px + k * (guess[0] - px), py + k * (guess[1] - py), _wrap(ph + k * _wrap(guess[2] - ph)))
+        s.variance = (1 - k) * s.variance
+
+    def _update_estimate(self, place: int | None) -> float:
+        """The filter's mean becomes the agent's pose; a sure one enters the map."""
+        x, y, h, spread, heading_spread = self.filter.estimate()
+        self.x, self.y, self.heading = x, y, h
+        c = self.config
+        if self.homing_steps and not self.missed:
+            self.sure = spread <= c.keep and heading_spread <= c.keep_heading
+        else:
+            self.sure = spread <= c.sure and heading_spread <= c.sure_heading
+        self.guessing = False
+        if not self.sure and c.guess < 1.0:
+            mx, my, mh, mass = self.filter.mode(c.sure, c.sure_heading)
+            if mass >= c.guess:
+                self.guessing = True
+                self.x, self.y, self.heading = mx, my, mh
+        if place is not None and spread <= self.config.mapped:
+            self.view_map.add(place, x, y, h, spread * spread, self.steps)
+        if self.sure and self.start is not None and self.start.pose is None and self._start_guess is None:
+            self._start_guess = self._start_seen_from_here()
+        return spread
+
+    def _start_seen_from_here(self) -> tuple[float, float, float]:
+        """Where the trial began, by this pose less the motion commanded since."""
+        ox, oy, oh = self._odometry
+        sh = _wrap(self.heading - oh)
+        c, s = math.cos(sh), math.sin(sh)
+        return (self.x - (c * ox - s * oy), self.y - (s * ox + c * oy), sh)
+
+    # ---- choosing
+    def _waypoints(self) -> list[tuple[float, float]]:
+        """Where to look, in order: the remembered position, then rings around it."""
+        if self.goal is None:
+            return []
+        gx, gy = self.goal
+        out = [(gx, gy)]
+        for radius, n in zip(self.config.rings, self.config.ring_points):
+            for k in range(n):
+                a = 2 * math.pi * k / n
+                out.append((gx + radius * math.cos(a), gy + radius * math.sin(a)))
+        return out
+
+    @property
+    def active(self) -> bool:
+        return self.config.enabled and not self.missed and self.goal is not None and (self.sure or self.guessing)
+
+    def choose(self, allowed: Callable[[str], bool]) -> tuple[str | None, str | None]:
+        """(action, why homing stopped): the next action towards the remembered position
+        (then around it), or None and, the first time, the reason it is a miss."""
+        if not self.active:
+            return None, None
+        if self.homing_steps == 0:
+            self._todo = self._waypoints()
+        here = (self.x, self.y)
+        while self._todo and math.dist(self._todo[0], here) <= self.config.arrive:
+            self._todo.pop(0)
+            if self._todo:  # the nearest of the rest next
+                self._todo.sort(key=lambda p: math.dist(p, here))
+        if not self._todo:
+            self.missed = True
+            return None, "at the remembered place and around it without the goal signal"
+        if self.homing_steps >= self.config.budget:
+            self.missed = True
+            return None, f"not there in {self.homing_steps} actions"
+        t = self._todo[0]
+        best, best_cost = None, math.inf
+        for a, (ahead, turn) in self.motions.items():
+            if not allowed(a):
+                continue
+            cost = self._cost_after(t, ahead, turn)
+            if cost < best_cost - 1e-9:
+                best, best_cost = a, cost
+        if best is None:
+            self.missed = True
+            return None, "advice forbids every way on"
+        self.homing_steps += 1
+        return best, None
+
+    def _cost_after(self, t: tuple[float, float], ahead: float, turn: float) -> float:
+        """One action, then the straight route from where it leads: turns to face ``t``, then drives."""
+        h = _wrap(self.heading + math.radians(turn))
+        x = self.x + ahead * math.cos(h)
+        y = self.y + ahead * math.sin(h)
+        step_turn = min((abs(m[1]) for m in self.motions.values() if m[1]), default=30.0)
+        step_ahead = max((m[0] for m in self.motions.values()), default=1.0)
+        d = math.dist(t, (x, y))
+        if d <= self.config.arrive:
+            return 1.0
+        bearing = abs(_wrap(math.atan2(t[1] - y, t[0] - x) - h))
+        # half a turn step off counts as facing it
+        turns = max(0.0, math.degrees(bearing) / step_turn - 0.5)
+        return 1.0 + math.ceil(turns) + d / step_ahead
+
+
+def _wrap(a: float) -> float:
+    """An angle in radians, in (-pi, pi]."""
+    return math.atan2(math.sin(a), math.cos(a))
