@@ -60,7 +60,11 @@ class HomingConfig:
     the filter's spread under which the agent starts homing, ``keep`` and
     ``keep_heading`` the spread under which it goes on; ``guess``: the share of
     the weight near the likeliest guess with which the agent homes on that
-    guess while it is not sure (1: never); ``mapped``: the spread
+    guess while it is not sure (1: never); ``direct``: a trial that found the
+    goal within this many actions from its start gives that start a vector (the
+    commanded motion from the start to the goal, trusted on its own: over a few
+    actions it drifts little), which later trials from there follow (0: never);
+    ``mapped``: the spread
     (inches) under which the filter's estimate enters the map.
     """
 
@@ -76,6 +80,7 @@ class HomingConfig:
     keep: float = 9.0
     keep_heading: float = 25.0
     guess: float = 0.3
+    direct: int = 20
     mapped: float = 10.0
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 
@@ -88,6 +93,10 @@ class StartMemory:
     pose: tuple[float, float, float] | None = None
     variance: float = math.inf
     trials: int = 0
+    #: the commanded motion from this start to where the signal came, in a trial short
+    #: enough (``direct`` actions) for the sum to be trusted on its own, and its actions
+    vector: tuple[float, float] | None = None
+    vector_actions: int = 0
 
 
 @dataclass
@@ -109,6 +118,8 @@ class Homing:
     x: float = 0.0
     y: float = 0.0
     heading: float = 0.0
+    #: homing in this trial steers by the start's vector (the commanded motion alone)
+    _direct: bool = False
     #: the filter is sure enough of the pose to home, or homes on its likeliest guess
     sure: bool = False
     guessing: bool = False
@@ -148,6 +159,7 @@ class Homing:
         else:
             self.start = StartMemory(scene, (0.0, 0.0, 0.0) if not self.starts else None)
             self.starts.append(self.start)
+        self._direct = self.config.direct > 0 and self.start.vector is not None
         if self.start.pose is not None:
             self.filter.at(self.start.pose)
         else:
@@ -202,6 +214,7 @@ class Homing:
             ox, oy = ox + ahead * math.cos(oh), oy + ahead * math.sin(oh)
         self._odometry = (ox, oy, oh)
         self.steps += 1
+        self.trial_steps += 1
         f.see(self.view_map, place, self.steps - self.config.localise.recent)
         if on_goal and self.goal is not None:
             f.near(self.goal, self.goal_variance + self.config.arrive ** 2)
@@ -211,6 +224,8 @@ class Homing:
             self._signal.append((self.x, self.y, spread * spread))
         if first and spread <= self.config.mapped:
             self._start_from_here(spread)
+        if first and self.trial_steps <= self.config.direct and self.start is not None:
+            self.start.vector, self.start.vector_actions = (ox, oy), self.trial_steps
 
     def _start_from_here(self, spread: float) -> None:
         """The start's pose: this pose less the motion commanded since the trial began,
@@ -219,8 +234,7 @@ class Homing:
         if s is None or s is self.starts[0]:
             return
         guess = self._start_seen_from_here()
-        # the odometry's drift grows with the actions since the start
-        var = spread * spread + 0.5 * self.trial_steps + 1.0
+        var = spread * spread + 1.0
         if s.pose is None or s.variance == math.inf:
             s.pose, s.variance = guess, var
             return
@@ -258,11 +272,16 @@ class Homing:
         return (self.x - (c * ox - s * oy), self.y - (s * ox + c * oy), sh)
 
     # ---- choosing
-    def _waypoints(self) -> list[tuple[float, float]]:
+    def _control(self) -> tuple[tuple[float, float, float], tuple[float, float] | None]:
+        """The pose homing steers by and the point it steers to: the commanded motion summed
+        since the start and the start's vector, or the filter's pose and the goal in the map."""
+        if self._direct and self.start is not None and self.start.vector is not None:
+            return self._odometry, self.start.vector
+        return (self.x, self.y, self.heading), self.goal
+
+    def _waypoints(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
         """Where to look, in order: the remembered position, then rings around it."""
-        if self.goal is None:
-            return []
-        gx, gy = self.goal
+        gx, gy = goal
         out = [(gx, gy)]
         for radius, n in zip(self.config.rings, self.config.ring_points):
             for k in range(n):
@@ -272,55 +291,60 @@ class Homing:
 
     @property
     def active(self) -> bool:
-        return self.config.enabled and not self.missed and self.goal is not None and (self.sure or self.guessing)
+        if not self.config.enabled or self.missed:
+            return False
+        if self._direct:
+            return True
+        return self.goal is not None and (self.sure or self.guessing)
 
     def choose(self, allowed: Callable[[str], bool]) -> tuple[str | None, str | None]:
         """(action, why homing stopped): the next action towards the remembered position
         (then around it), or None and, the first time, the reason it is a miss."""
         if not self.active:
             return None, None
+        pose, goal = self._control()
+        if goal is None:
+            return None, None
         if self.homing_steps == 0:
-            self._todo = self._waypoints()
-        here = (self.x, self.y)
+            self._todo = self._waypoints(goal)
+        here = (pose[0], pose[1])
         while self._todo and math.dist(self._todo[0], here) <= self.config.arrive:
             self._todo.pop(0)
             if self._todo:  # the nearest of the rest next
                 self._todo.sort(key=lambda p: math.dist(p, here))
         if not self._todo:
-            self.missed = True
-            return None, "at the remembered place and around it without the goal signal"
+            return None, self._miss("at the remembered place and around it without the goal signal")
         if self.homing_steps >= self.config.budget:
-            self.missed = True
-            return None, f"not there in {self.homing_steps} actions"
-        t = self._todo[0]
-        best, best_cost = None, math.inf
-        for a, (ahead, turn) in self.motions.items():
-            if not allowed(a):
-                continue
-            cost = self._cost_after(t, ahead, turn)
-            if cost < best_cost - 1e-9:
-                best, best_cost = a, cost
+            return None, self._miss(f"not there in {self.homing_steps} actions")
+        best = self._steer(pose, self._todo[0], allowed)
         if best is None:
-            self.missed = True
-            return None, "advice forbids every way on"
+            return None, self._miss("advice forbids every way on")
         self.homing_steps += 1
         return best, None
 
-    def _cost_after(self, t: tuple[float, float], ahead: float, turn: float) -> float:
-        """One action, then the straight route from where it leads: turns to face ``t``, then drives."""
-        h = _wrap(self.heading + math.radians(turn))
-        x = self.x + ahead * math.cos(h)
-        y = self.y + ahead * math.sin(h)
-        step_turn = min((abs(m[1]) for m in self.motions.values() if m[1]), default=30.0)
-        step_ahead = max((m[0] for m in self.motions.values()), default=1.0)
-        d = math.dist(t, (x, y))
-        if d <= self.config.arrive:
-            return 1.0
-        bearing = abs(_wrap(math.atan2(t[1] - y, t[0] - x) - h))
-        # half a turn step off counts as facing it
-        turns = max(0.0, math.degrees(bearing) / step_turn - 0.5)
-        return 1.0 + math.ceil(turns) + d / step_ahead
+    def _steer(self, pose: tuple[float, float, float], t: tuple[float, float],
+               allowed: Callable[[str], bool]) -> str | None:
+        """Facing ``t`` (within half the smallest turn): the longest drive ahead; else the turn
+        that brings the heading nearest to facing it."""
+        error = math.degrees(_wrap(math.atan2(t[1] - pose[1], t[0] - pose[0]) - pose[2]))
+        ok = {a: m for a, m in self.motions.items() if allowed(a)}
+        turns = [abs(m[1]) for m in ok.values() if m[1] and not m[0]]
+        half = (min(turns) if turns else 30.0) / 2 + 1.0
+        drives = [(m[0], a) for a, m in ok.items() if m[0] > 0 and not m[1]]
+        if abs(error) <= half and drives:
+            return max(drives)[1]
+        options = [(abs(error - m[1]), a) for a, m in ok.items() if m[1] and not m[0]]
+        if not options:
+            return max(drives)[1] if drives else None
+        return min(options)[1]
 
+    def _miss(self, why: str) -> str:
+        """Homing is over for this trial; a start's vector that missed no longer leads to the goal."""
+        self.missed = True
+        if self._direct and self.start is not None:
+            self.start.vector = None
+            why += " (by the way from this start)"
+        return why
 
 def _wrap(a: float) -> float:
     """An angle in radians, in (-pi, pi]."""

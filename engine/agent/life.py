@@ -212,7 +212,7 @@ class Agent:
         self.homing.motions = self.world.motions
         h = self.homing
         start = h.begin_trial(self.scene, self.planner.places.place_of(self.scene, create=False))
-        if h.goal is not None and not self.goals.moved:
+        if h.goal is not None:
             where = "a start seen before" if start.trials else "a new start"
             self.emit({"kind": "goal-homing", "goal": None,
                        "detail": f"{where}; the goal signal came at ({h.goal[0]:.1f}, {h.goal[1]:.1f}) "
@@ -237,7 +237,7 @@ class Agent:
         assert scene is not None
         actions = self.world.actions
         self.via = "explore"
-        if not explore_only and not self.goals.moved and self.homing is not None:
+        if not explore_only and self.homing is not None:
             step, missed = self.homing.choose(lambda a: a in actions and self.advice_factor(scene, a) > 0)
             if missed is not None:
                 self.emit({"kind": "goal-home-missed", "goal": None, "detail": missed})
