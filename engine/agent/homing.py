@@ -36,8 +36,8 @@ the filter stays unsure, so the goal scenes lead until the rules are relearned.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
 
 import numpy as np
 

@@ -55,8 +55,9 @@ class AgentConfig:
     counts as tried; ``patience`` is how many planned actions in a row may
     fail to bring the tracked scene closer before the agent calls it an
     oscillation and breaks it with ``burst`` exploratory actions;
-    ``homing`` is path integration back to where the goal signal came, in a
-    world that offers its actions' nominal motions (engine/agent/homing.py).
+    ``homing`` heads for where the goal signal came, localised by a particle
+    filter over the motions commanded and the agent's map of views, in a world
+    that offers its actions' nominal motions (engine/agent/homing.py).
     """
 
     seed: int = 0
@@ -209,8 +210,8 @@ class Agent:
     def _begin_homing(self) -> None:
         if self.homing is None or self.scene is None:
             return
-        self.homing.motions = self.world.motions
         h = self.homing
+        h.motions = self.world.motions
         start = h.begin_trial(self.scene, self.planner.places.place_of(self.scene, create=False))
         if h.goal is not None:
             where = "a start seen before" if start.trials else "a new start"

@@ -142,7 +142,7 @@ class ParticleFilter:
         self.w = w / total if total > 0 else np.full(len(w), 1.0 / len(w))
         if 1.0 / float((self.w ** 2).sum()) < len(self.w) / 2:
             self._resample()
-        k = int(round(c.fresh * len(self.x)))
+        k = round(c.fresh * len(self.x))
         if k:
             idx = self.rng.choice(len(self.x), size=k, replace=False)
             self._draw(rows, idx)

@@ -28,7 +28,7 @@ def scene(size: int) -> Scene:
 
 
 def homing(seed: int = 1, **config) -> Homing:
-    same = lambda a, b: a == b  # noqa: E731
+    same = lambda a, b: a == b
     return Homing(MOTIONS, same, np.random.default_rng(seed), HomingConfig(**config))
 
 
@@ -65,7 +65,7 @@ def test_the_view_after_a_motion_tells_two_look_alike_poses_apart():
     f = ParticleFilter(np.random.default_rng(5), LocaliseConfig(particles=600, fresh=0.0))
     f.anywhere(m, 1)
     f.see(m, 1)
-    _, y0, _, spread0, _ = f.estimate()
+    _, _, _, spread0, _ = f.estimate()
     assert spread0 > 10  # two hypotheses 30 inches apart
     f.move(6.0, 0.0, blocked=False)
     f.see(m, 2)
