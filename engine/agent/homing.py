@@ -18,7 +18,12 @@ worlds do not):
   moved) or the new one is the surer;
 - each start is recognised by its scene (the goal list's similarity); a start
   seen before begins the filter at its pose, a new one begins it lost (guesses
-  drawn from the map), and its pose is learned once the filter is sure;
+  drawn from the map), and its pose is learned where the signal first comes
+  (the filter's pose less the motion commanded since the trial began; without
+  a signal, where the filter was first sure); a trial that reached the goal
+  within ``direct`` actions gives its start a vector, the commanded motion from
+  the start to the goal, which later trials from there follow on the commanded
+  motion alone (dropped when it misses);
 - when the filter is sure of the pose and the goal position is known, the
   agent turns towards it and drives; arriving within ``arrive`` inches without
   the signal, it searches rings around it; when that fails too (or takes more
