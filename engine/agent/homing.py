@@ -99,9 +99,8 @@ class StartMemory:
     variance: float = math.inf
     trials: int = 0
     #: the commanded motion from this start to where the signal came, in a trial short
-    #: enough (``direct`` actions) for the sum to be trusted on its own, and its actions
+    #: enough (``direct`` actions) for the sum to be trusted on its own
     vector: tuple[float, float] | None = None
-    vector_actions: int = 0
 
 
 @dataclass
@@ -131,7 +130,7 @@ class Homing:
     #: actions integrated in this life, and in this trial
     steps: int = 0
     trial_steps: int = 0
-    _filter: ParticleFilter | None = None
+    filter: ParticleFilter = field(init=False)
     _todo: list[tuple[float, float]] = field(default_factory=list)
     _signal: list[tuple[float, float, float]] = field(default_factory=list)
     #: the commanded motion summed since the trial began, and the start's pose it gave
@@ -141,12 +140,7 @@ class Homing:
 
     def __post_init__(self) -> None:
         self.view_map.keep = self.config.localise.records
-        self._filter = ParticleFilter(self.rng, self.config.localise)
-
-    @property
-    def filter(self) -> ParticleFilter:
-        assert self._filter is not None
-        return self._filter
+        self.filter = ParticleFilter(self.rng, self.config.localise)
 
     # ---- trials
     def begin_trial(self, scene: Scene, place: int | None) -> StartMemory:
@@ -230,7 +224,7 @@ class Homing:
         if first and spread <= self.config.mapped:
             self._start_from_here(spread)
         if first and self.trial_steps <= self.config.direct and self.start is not None:
-            self.start.vector, self.start.vector_actions = (ox, oy), self.trial_steps
+            self.start.vector = (ox, oy)
 
     def _start_from_here(self, spread: float) -> None:
         """The start's pose: this pose less the motion commanded since the trial began,
@@ -350,6 +344,7 @@ class Homing:
             self.start.vector = None
             why += " (by the way from this start)"
         return why
+
 
 def _wrap(a: float) -> float:
     """An angle in radians, in (-pi, pi]."""

@@ -37,9 +37,9 @@ class LocaliseConfig:
     motors', so it does not trust its own sums too much); ``kernel`` (inches)
     and ``kernel_heading`` (degrees): how far from a remembered pose a view still
     supports a guess; ``fresh``: the share of particles drawn afresh at each
-    view; ``records``: poses remembered per place (the latest); ``confident``
-    (inches) and ``confident_heading`` (degrees): the spread under which the
-    filter's mean is trusted, and under which its poses enter the map."""
+    view; ``records``: poses remembered per place (the latest); ``recent``: how
+    many actions old a pose in the map must be to weigh the guesses (the newest
+    are the filter's own echo)."""
 
     particles: int = 600
     scale: float = 0.08
@@ -65,9 +65,6 @@ class ViewMap:
         old = self.records.get(place)
         rows = row if old is None else np.vstack([old, row])[-self.keep:]
         self.records[place] = rows
-
-    def __len__(self) -> int:
-        return sum(len(r) for r in self.records.values())
 
 
 @dataclass
