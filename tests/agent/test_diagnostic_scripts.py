@@ -47,3 +47,17 @@ def test_the_perfect_places_diagnostic_keys_places_by_the_true_pose():
         assert places.index[after] in places.edges[(places.index[before], action)]
     assert len(places) == len({k for b, _, a in steps for k in (b, a)})
     assert places.place_of(agent.scene) == places.index[places.key()]
+
+
+def test_the_map_error_measurement_compares_the_map_with_the_true_pose_in_the_agents_frame(capsys):
+    """The filter starts at the first start, the frame's origin: over the first 30 actions its
+    map poses come from the commanded motions, which the motors follow to within inches (a
+    frame turned or shifted the wrong way would put them a wall's length off)."""
+    _load("map_error").main(["--trials", "1", "--seed", "2", "--limit", "30"])
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("water_maze, seed 2: actions per trial ")
+    poses, places = int(out[1].split()[0]), int(out[1].split(" of ")[1].split()[0])
+    assert 0 < places <= poses <= 31  # one pose per action and the start, at most
+    first = next(line for line in out if line.strip().startswith("0-99"))
+    assert int(first.split()[1]) == poses
+    assert float(first.split()[2]) < 4.0

@@ -1,0 +1,123 @@
+"""How far the agent's own map of views is from the truth (not a speed benchmark).
+
+Homing (engine/agent/homing.py) localises the robot in a map the agent builds
+from its own pose estimates: for each place, the poses where it was seen. This
+script runs the agent through the first trials of E5 and, for measuring only,
+keeps the world's true pose after every action (the agent never reads it). At
+the end it compares each pose in the map with the true pose of the step that
+recorded it, in the agent's frame (the first start at the origin, heading 0),
+and the remembered goal position with the platform's centre.
+
+    python benchmarks/map_error.py [WORLD] [--trials N] [--seed S] [--limit A]
+
+docs/agent.md quotes its figures for the built-in water maze (6 trials, seed 20).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+# the project comes before benchmarks/, whose engine.py would shadow the engine package
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from engine import Learner
+from engine.agent import Agent, AgentConfig
+from engine.agent.life import learner_config_for
+from worlds import load_world
+
+BLOCK = 100  # actions per line of the table
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument(
+        "world", nargs="?", default=None, help="an arena script (default: the built-in water maze)"
+    )
+    ap.add_argument("--trials", type=int, default=6, help="trials to run (default 6)")
+    ap.add_argument("--seed", type=int, default=20, help="the agent's seed (default 20)")
+    ap.add_argument(
+        "--limit",
+        type=int,
+        default=None,
+        help="at most this many actions per trial (default: the trial budget)",
+    )
+    args = ap.parse_args(argv)
+
+    world = load_world(args.world)
+    if getattr(world, "motions", None) is None:
+        sys.exit(f"map_error: world '{world.name}' offers no motions, so the agent keeps no map")
+    truth: dict[int, tuple[float, float, float]] = {}
+    skip: set[int] = set()  # a trial's first pose shares its step with the last trial's last one
+    agent: Agent | None = None
+
+    def log(event: dict) -> None:
+        h = agent.homing if agent is not None else None
+        if h is None:
+            return
+        if event["kind"] == "trial-start":
+            skip.add(h.steps)
+        elif event["kind"] == "action":  # logged after the action, before the map takes the view
+            truth[h.steps + 1] = _in_frame(world.pose, origin)
+
+    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=args.seed), log=log)
+    agent.start()
+    origin = world.pose
+    actions = []
+    for i in range(args.trials):
+        if i:
+            agent.next_trial()
+        rec = agent.run_trial(None, args.limit)
+        agent.trials.append(rec)
+        actions.append(rec.actions)
+    h = agent.homing
+    assert h is not None
+
+    rows = []
+    for records in h.view_map.records.values():
+        for x, y, heading, _, step in records:
+            t = truth.get(int(step))
+            if t is None or int(step) in skip:
+                continue
+            dh = math.degrees(math.atan2(math.sin(heading - t[2]), math.cos(heading - t[2])))
+            rows.append((int(step), math.hypot(x - t[0], y - t[1]), abs(dh)))
+    print(f"{world.name}, seed {args.seed}: actions per trial {' '.join(map(str, actions))}")
+    if not rows:
+        print("the map is empty")
+        return
+    a = np.array(rows, dtype=float)
+    print(
+        f"{len(a)} poses in the map of {len(h.view_map.records)} places: position error median "
+        f"{np.median(a[:, 1]):.1f} in (90th percentile {np.percentile(a[:, 1], 90):.1f}), heading "
+        f"error median {np.median(a[:, 2]):.0f} deg (90th percentile {np.percentile(a[:, 2], 90):.0f})"
+    )
+    print(f"{'recorded at actions':>20} {'poses':>6} {'position error median':>22}")
+    for lo in range(0, int(a[:, 0].max()) + 1, BLOCK):
+        sel = (a[:, 0] >= lo) & (a[:, 0] < lo + BLOCK)
+        if sel.any():
+            print(
+                f"{lo:>9}-{lo + BLOCK - 1:<10} {int(sel.sum()):>6} {np.median(a[sel, 1]):>19.1f} in"
+            )
+    platform = world.platform
+    if h.goal is not None and platform is not None:
+        px, py, _ = _in_frame((*platform.centre, 0.0), origin)
+        print(
+            f"the goal remembered at ({h.goal[0]:.1f}, {h.goal[1]:.1f}), the platform's centre at "
+            f"({px:.1f}, {py:.1f}): {math.hypot(h.goal[0] - px, h.goal[1] - py):.1f} in apart"
+        )
+
+
+def _in_frame(pose, origin) -> tuple[float, float, float]:
+    """A world pose (inches, degrees) in the agent's frame: the first start at the origin, heading 0."""
+    ox, oy, oh = origin
+    c, s = math.cos(math.radians(-oh)), math.sin(math.radians(-oh))
+    dx, dy = pose[0] - ox, pose[1] - oy
+    return (c * dx - s * dy, s * dx + c * dy, math.radians(pose[2] - oh))
+
+
+if __name__ == "__main__":
+    main()
