@@ -27,9 +27,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from engine import Learner, LearnerConfig  # noqa: E402
-from engine.model import Pair, RuleState  # noqa: E402
-from sbl_lang.terms import Atom, Not, Percept, Rule, Scene, conjoin, disjoin  # noqa: E402
+from engine import Learner, LearnerConfig
+from engine.model import Pair, RuleState
+from sbl_lang.terms import Atom, Not, Percept, Rule, Scene, conjoin, disjoin
 
 FEATURES = [f"o{i}" for i in range(20)]
 ACTIONS = ["forward", "backward", "left", "right", "large_left", "large_right"]
