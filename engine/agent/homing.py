@@ -58,7 +58,11 @@ class HomingConfig:
     ``blocked``: a scene distance under which a drive counts as blocked by a
     wall; ``arrive``: inches from a point that count as there; ``rings`` and
     ``ring_points``: the circles around the remembered position searched when
-    the signal is not there (inches, and points on each); ``budget``: the
+    the signal is not there (inches, and points on each; the defaults put
+    neighbouring points about 6 inches apart, so the search does not step over
+    a goal region of about that size, and stay within 8 inches, since where
+    the signal comes the filter is mostly 1-6 inches from the remembered
+    position); ``budget``: the
     actions homing and its search may take in a trial; ``moved``: how many
     standard deviations a new goal position may be from the remembered one and
     still be the same place; ``sure`` (inches) and ``sure_heading`` (degrees):
@@ -76,8 +80,8 @@ class HomingConfig:
     enabled: bool = True
     blocked: float = 0.03
     arrive: float = 3.0
-    rings: tuple[float, ...] = (7.0, 14.0)
-    ring_points: tuple[int, ...] = (6, 12)
+    rings: tuple[float, ...] = (4.0, 8.0)
+    ring_points: tuple[int, ...] = (4, 8)
     budget: int = 60
     moved: float = 3.0
     sure: float = 5.0
