@@ -55,26 +55,24 @@ from .localise import LocaliseConfig, ParticleFilter, ViewMap
 class HomingConfig:
     """How the agent homes.
 
-    ``blocked``: a scene distance under which a drive counts as blocked by a
-    wall; ``arrive``: inches from a point that count as there; ``rings`` and
-    ``ring_points``: the circles around the remembered position searched when
-    the signal is not there (inches, and points on each; the defaults put
-    neighbouring points about 6 inches apart, so the search does not step over
-    a goal region of about that size, and stay within 8 inches, since where
-    the signal comes the filter is mostly 1-6 inches from the remembered
-    position); ``budget``: the
-    actions homing and its search may take in a trial; ``moved``: how many
-    standard deviations a new goal position may be from the remembered one and
-    still be the same place; ``sure`` (inches) and ``sure_heading`` (degrees):
-    the filter's spread under which the agent starts homing, ``keep`` and
-    ``keep_heading`` the spread under which it goes on; ``guess``: the share of
-    the weight near the likeliest guess with which the agent homes on that
-    guess while it is not sure (1: never); ``direct``: a trial that found the
-    goal within this many actions from its start gives that start a vector (the
-    commanded motion from the start to the goal, trusted on its own: over a few
-    actions it drifts little), which later trials from there follow (0: never);
-    ``mapped``: the spread
-    (inches) under which the filter's estimate enters the map.
+    ``blocked``: a scene distance under which a drive counts as blocked by a wall;
+    ``arrive``: inches from a point that count as there; ``rings`` and
+    ``ring_points``: the circles around the remembered position searched when the
+    signal is not there (inches, and points on each; the defaults put neighbouring
+    points about 6 inches apart, so the search does not step over a goal region of
+    about that size, and stay within 8 inches, since where the signal comes the
+    filter is mostly 1-6 inches from the remembered position); ``budget``: the
+    actions homing and its search may take in a trial; ``moved``: how many standard
+    deviations a new goal position may be from the remembered one and still be the
+    same place; ``sure`` (inches) and ``sure_heading`` (degrees): the filter's
+    spread under which the agent starts homing, ``keep`` and ``keep_heading`` the
+    spread under which it goes on; ``guess``: the share of the weight near the
+    likeliest guess with which the agent homes on that guess while it is not sure
+    (1: never); ``direct``: a trial that found the goal within this many actions
+    from its start gives that start a vector (the commanded motion from the start to
+    the goal, trusted on its own: over a few actions it drifts little), which later
+    trials from there follow (0: never); ``mapped``: the spread (inches) under which
+    the filter's estimate enters the map.
     """
 
     enabled: bool = True
