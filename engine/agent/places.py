@@ -107,19 +107,22 @@ class PlaceGraph:
         """The scene distance from one vector to every place's first scene."""
         if len(self) == 0:
             return np.zeros(0)
-        m = len(self.objects)
-        present = np.pad(present, (0, m - present.shape[0]))
-        vals = np.pad(vals, ((0, m - vals.shape[0]), (0, 0)), constant_values=np.nan)
+        present, vals = self._padded(present, vals)
         return self._distance(self._present, self._vals, present, vals)
 
     def between(self, a: Scene, b: Scene) -> float:
         """The scene distance between two scenes, in the measure places are made with."""
         pa, va = self.vector(a)
         pb, vb = self.vector(b)
-        m = len(self.objects)
-        pa = np.pad(pa, (0, m - pa.shape[0]))
-        va = np.pad(va, ((0, m - va.shape[0]), (0, 0)), constant_values=np.nan)
+        pa, va = self._padded(pa, va)
         return float(self._distance(pa[None, :], va[None, :, :], pb, vb)[0])
+
+    def _padded(self, present: np.ndarray, vals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A scene vector made before objects were added, widened to every object known now."""
+        m = len(self.objects)
+        present = np.pad(present, (0, m - present.shape[0]))
+        vals = np.pad(vals, ((0, m - vals.shape[0]), (0, 0)), constant_values=np.nan)
+        return present, vals
 
     def _distance(self, P: np.ndarray, V: np.ndarray, present: np.ndarray, vals: np.ndarray) -> np.ndarray:
         """The distance from one scene vector to each of the rows ``P``, ``V``."""
