@@ -1,7 +1,8 @@
-"""The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, benchmarks/perfect_places.py) run
-and measure what they say."""
+"""The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py
+and true_map.py) run and measure what they say."""
 
 import importlib.util
+import math
 from pathlib import Path
 
 from engine import Learner
@@ -61,3 +62,57 @@ def test_the_map_error_measurement_compares_the_map_with_the_true_pose_in_the_ag
     first = next(line for line in out if line.strip().startswith("0-99"))
     assert int(first.split()[1]) == poses
     assert float(first.split()[2]) < 4.0
+
+
+def _map_errors_after_30_actions(true_map: bool) -> list[float]:
+    """Each mapped pose against the world's pose at the step that recorded it (seed 2), by
+    map_error's frame; the map labelled by true_map's TrueViewMap, or the agent's own."""
+    tm, me = _load("true_map"), _load("map_error")
+    world = load_world(None)
+    world.reset(seed=2)
+    origin = world.pose
+    truth = {}
+    homing = []
+
+    def log(event):
+        if event["kind"] == "action" and homing:
+            truth[homing[0].steps + 1] = me._in_frame(world.pose, origin)
+
+    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2), log=log)
+    homing.append(agent.homing)
+    if true_map:
+        agent.homing.view_map = tm.TrueViewMap(lambda: tm.in_frame(world.pose, origin),
+                                               agent.homing.view_map.keep)
+    agent.start()
+    for _ in range(30):
+        agent.cycle(explore_only=True)
+    errors = []
+    for rows in agent.homing.view_map.records.values():
+        for x, y, h, _, step in rows:
+            if int(step) in truth:
+                t = truth[int(step)]
+                errors.append(max(abs(x - t[0]), abs(y - t[1]), abs(math.remainder(h - t[2], math.tau))))
+    return errors
+
+
+def test_the_true_map_diagnostic_puts_the_true_pose_of_each_step_in_the_map():
+    """benchmarks/true_map.py replaces each pose the agent maps by the world's pose at that step,
+    in the agent's frame: checked against map_error's own frame (two writings of one transform)
+    at the steps the poses were recorded at. The agent's own map, over the same actions, is off
+    by inches, so the check can tell a map that is not the truth."""
+    true, own = _map_errors_after_30_actions(True), _map_errors_after_30_actions(False)
+    assert len(true) >= 20 and len(own) >= 20
+    assert max(true) < 1e-9
+    assert max(own) > 0.5
+
+
+def test_the_true_map_diagnostic_runs_both_maps_and_reports_the_e5_figure(capsys):
+    tm = _load("true_map")
+    r = tm.run(None, 2, 1, True)
+    assert r["oracle"] == [7]  # from the script's first start (10, 10, 90) to the platform at (34, 34)
+    assert r["actions"][0] >= 1 and len(r["error"]) == 1
+    assert math.isnan(tm.late(r))  # one trial: no trials 5-9 to report
+    tm.main(["--trials", "1", "--seeds", "2"])
+    out = capsys.readouterr().out
+    assert "seed 2, the agent's map: fewer than 5 trials, so no E5 figure" in out
+    assert "seed 2, the true map:" in out
