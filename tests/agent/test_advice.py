@@ -31,8 +31,12 @@ def test_never_means_never_where_the_condition_holds_in_the_arena():
     bump = sbl_lang.loads("rule x: (range, >, 200) -> forward -> (range, >).").rules[0].condition
     # start facing a wall from close by, so the advice applies from the first action
     agent.scene = world.set_pose((24.0, 44.0, 90.0))
-    history = _drive(agent, 300)
-    near = [(s, a) for s, a, _ in history if agent.learner.holds(bump, s)]
+    # drive until the robot has met walls the IR sensor sees a few times (how soon depends
+    # on the path, which every draw from the agent's one generator changes)
+    history, near = [], []
+    while len(near) < 5 and len(history) < 1500:
+        history += _drive(agent, 100)
+        near = [(s, a) for s, a, _ in history if agent.learner.holds(bump, s)]
     assert len(near) >= 5, "the robot should meet walls the IR sensor sees"
     assert all(a != "forward" for _, a in near)
     # and forward is taken elsewhere, so the advice is what stopped it
