@@ -10,7 +10,8 @@ worlds do not):
 - its frame is the first start's (the robot at the origin, heading 0); a
   particle filter over poses in that frame (engine/agent/localise.py) moves by
   the commanded motions and is weighed by the views, against the map of where
-  each place was seen; a drive whose scene did not change (the robot pushing
+  each place was seen (optionally, a view not mapped yet by the mapped places it
+  looks most like); a drive whose scene did not change (the robot pushing
   against a wall) moves it by nothing;
 - where the goal signal came is remembered in the frame: the mean of the
   filter's estimates with the signal on, fused with what it remembered when
@@ -41,7 +42,7 @@ the filter stays unsure, so the goal scenes lead until the rules are relearned.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -72,7 +73,12 @@ class HomingConfig:
     from its start gives that start a vector (the commanded motion from the start to
     the goal, trusted on its own: over a few actions it drifts little), which later
     trials from there follow (0: never); ``mapped``: the spread (inches) under which
-    the filter's estimate enters the map.
+    the filter's estimate enters the map; ``similar``: a view whose own place is not
+    in the map weighs the guesses by the poses of the ``similar_places`` mapped places
+    nearest to it in scene distance, within this distance (0: never, the default),
+    each pose's variance widened by ``similar_widen`` square inches (a look-alike is
+    weaker evidence than a second sight of the place; docs/agent.md has what 0.25
+    does: it pays with a map without error, not yet with the agent's own).
     """
 
     enabled: bool = True
@@ -89,6 +95,9 @@ class HomingConfig:
     guess: float = 0.3
     direct: int = 20
     mapped: float = 10.0
+    similar: float = 0.0
+    similar_places: int = 3
+    similar_widen: float = 16.0
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 
 
@@ -204,8 +213,21 @@ class Homing:
         return self.goal
 
     # ---- moving
-    def moved_by(self, action: str, blocked: bool, on_goal: bool, place: int | None) -> None:
-        """One commanded motion and the view after it: move the guesses, weigh them, map the view."""
+    def look_alikes(self, place: int | None, distances: Callable[[], np.ndarray]) -> list[int]:
+        """The mapped places that stand in for a view whose own place is not mapped: the
+        ``similar_places`` nearest to it by ``distances()`` (the scene distance to every
+        place), within ``similar``; none when its place is mapped or ``similar`` is 0."""
+        c, records = self.config, self.view_map.records
+        if not c.similar or (place is not None and place in records):
+            return []
+        d = distances()
+        near = [int(i) for i in np.argsort(d, kind="stable") if d[i] <= c.similar and int(i) in records]
+        return near[: c.similar_places]
+
+    def moved_by(self, action: str, blocked: bool, on_goal: bool, place: int | None,
+                 look_alikes: Sequence[int] = ()) -> None:
+        """One commanded motion and the view after it: move the guesses, weigh them by the
+        view's place (or, when it is not mapped, by ``look_alikes``), map the view."""
         ahead, turn = self.motions.get(action, (0.0, 0.0))
         f = self.filter
         f.move(ahead, turn, blocked)
@@ -216,7 +238,12 @@ class Homing:
         self._odometry = (ox, oy, oh)
         self.steps += 1
         self.trial_steps += 1
-        f.see(self.view_map, place, self.steps - self.config.localise.recent)
+        recent = self.steps - self.config.localise.recent
+        if look_alikes and (place is None or place not in self.view_map.records):
+            rows = np.vstack([self.view_map.records[p] for p in look_alikes])
+            f.see_rows(rows, recent, self.config.similar_widen)
+        else:
+            f.see(self.view_map, place, recent)
         if on_goal and self.goal is not None:
             f.near(self.goal, self.goal_variance + self.config.arrive ** 2)
         first = on_goal and not self._signal

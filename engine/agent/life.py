@@ -378,7 +378,9 @@ class Agent:
         if self.homing is not None:
             self.homing.motions = self.world.motions
             blocked = self.planner.places.between(before, after) < self.config.homing.blocked
-            self.homing.moved_by(action, blocked, on_goal, place)
+            pg = self.planner.places
+            alike = self.homing.look_alikes(place, lambda: pg.distances(*pg.vector(after)))
+            self.homing.moved_by(action, blocked, on_goal, place, alike)
         if place is not None:
             self._searched.add(place)
         if on_goal:

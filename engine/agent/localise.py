@@ -14,6 +14,9 @@ Monte Carlo localisation does (Dellaert, Fox, Burgard and Thrun 1999):
   by how close it is to the poses where that view's place was seen before
   (a kernel density, so a look-alike seen at several poses supports all of
   them, and the history of views and motions picks among them);
+- a view whose place is not in the map yet weighs nothing, or (an option of
+  engine/agent/homing.py, which chooses them) the poses of the mapped places it
+  looks most like, with a wider kernel;
 - a few particles are drawn afresh each view from the poses where this place
   was seen (sensor resetting; Lenser and Veloso 2000), so a start the agent
   has never been put at, or a wrong guess, is recovered from.
@@ -123,12 +126,18 @@ class ParticleFilter:
         """Weigh the guesses by where this view's place was seen before step ``before``;
         resample when few count."""
         rows = view_map.records.get(place) if place is not None else None
+        self.see_rows(rows, before)
+
+    def see_rows(self, rows: np.ndarray | None, before: float = math.inf, widen: float = 0.0) -> None:
+        """Weigh the guesses by map rows (x, y, heading, variance, step) seen before step
+        ``before``, each row's variance widened by ``widen`` square inches; resample when few
+        count."""
         if rows is not None:
             rows = rows[rows[:, 4] < before]
         if rows is None or not len(rows) or not len(self.x):
             return
         c = self.config
-        var = rows[:, 3][None, :] + c.kernel ** 2
+        var = rows[:, 3][None, :] + widen + c.kernel ** 2
         d2 = (self.x[:, None] - rows[:, 0][None, :]) ** 2 + (self.y[:, None] - rows[:, 1][None, :]) ** 2
         dh = np.angle(np.exp(1j * (self.h[:, None] - rows[:, 2][None, :])))
         kh = math.radians(c.kernel_heading) ** 2

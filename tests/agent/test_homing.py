@@ -84,6 +84,41 @@ def test_the_newest_views_do_not_weigh_the_guesses():
     assert abs(x) < 1.0
 
 
+def test_a_view_not_mapped_yet_stands_for_the_mapped_places_it_looks_most_like():
+    """Places 0-2 are mapped, 3 is not; 4 is the place of the view. The nearest mapped places
+    in scene distance within ``similar`` (0.25) stand in, nearest first, at most
+    ``similar_places``; none when the view's own place is mapped or ``similar`` is 0."""
+    h = homing(similar=0.25, similar_places=2)
+    for p in (0, 1, 2):
+        h.view_map.add(p, 0.0, 0.0, 0.0, 1.0)
+    d = np.array([0.2, 0.1, 0.24, 0.01, 0.0])
+    assert h.look_alikes(4, lambda: d) == [1, 0]  # 3 is nearer but not mapped; 2 is third
+    assert h.look_alikes(None, lambda: d) == [1, 0]
+    assert homing(similar=0.25, similar_places=5).look_alikes(4, lambda: d) == []  # nothing mapped
+    assert h.look_alikes(1, lambda: d) == []  # its own place is mapped
+    assert homing(similar=0.0).look_alikes(4, lambda: d) == []
+
+
+def test_the_look_alikes_of_a_view_not_mapped_weigh_the_guesses():
+    """Lost between (0, 0) and (30, 0), the robot sees a view whose place is not mapped; its
+    look-alike was seen at (0, 0), so the guesses go there. Without look-alikes the view
+    weighs nothing and both stay."""
+    out = {}
+    for alike in ((0,), ()):
+        h = Homing({**MOTIONS, "wait": (0.0, 0.0)}, lambda a, b: a == b, np.random.default_rng(4),
+                   HomingConfig(localise=LocaliseConfig(particles=600, fresh=0.0)))
+        for _ in range(5):
+            h.view_map.add(0, 0.0, 0.0, 0.0, 1.0)
+            h.view_map.add(1, 30.0, 0.0, 0.0, 1.0)
+        h.filter.anywhere(h.view_map, None)
+        h.steps = 100  # the map's poses are old enough to weigh the guesses
+        h.moved_by("wait", blocked=False, on_goal=False, place=2, look_alikes=alike)
+        out[alike] = h.filter.estimate()
+    x, y, _, spread, _ = out[(0,)]
+    assert math.dist((x, y), (0.0, 0.0)) < 3.0 and spread < 6.0
+    assert out[()][3] > 10.0  # two hypotheses 30 inches apart
+
+
 def test_homing_turns_to_face_the_goal_then_drives_to_it():
     h = homing()
     h.begin_trial(scene(100), None)
