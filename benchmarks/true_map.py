@@ -15,7 +15,7 @@ E5 figure), and for each trial the median distance between the filter's pose
 and the true one, and at the end the remembered goal's distance from the
 platform's centre.
 
-    python benchmarks/true_map.py [WORLD] [--trials N] [--seeds S,S,...]
+    python benchmarks/true_map.py [WORLD] [--trials N] [--seeds S,S,...] [--similar D]
 
 docs/agent.md quotes its figures for the built-in water maze (seeds 1-10).
 """
@@ -26,6 +26,7 @@ import argparse
 import math
 import statistics
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
@@ -51,8 +52,9 @@ class TrueViewMap(ViewMap):
         super().add(place, tx, ty, th, 0.25, step)
 
 
-def run(world_file: str | None, seed: int, trials: int, true_map: bool) -> dict:
-    """One run: actions and oracle per trial, the filter's median error per trial, the goal's error."""
+def run(world_file: str | None, seed: int, trials: int, true_map: bool, similar: float | None = None) -> dict:
+    """One run: actions and oracle per trial, the filter's median error per trial, the goal's error.
+    ``similar``: the homing option of that name (None: the default)."""
     world = load_world(world_file)
     if getattr(world, "motions", None) is None:
         sys.exit(f"true_map: world '{world.name}' offers no motions, so the agent keeps no map")
@@ -76,7 +78,10 @@ def run(world_file: str | None, seed: int, trials: int, true_map: bool) -> dict:
             errors.setdefault(event["trial"], []).append(math.dist((h.x, h.y), last[0][:2]))
             last[0] = truth()
 
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed), log=log)
+    config = AgentConfig(seed=seed)
+    if similar is not None:
+        config.homing = replace(config.homing, similar=similar)
+    agent = Agent(world, Learner(learner_config_for(world)), config, log=log)
     if true_map:
         assert agent.homing is not None
         agent.homing.view_map = TrueViewMap(truth, agent.homing.view_map.keep)
@@ -126,6 +131,13 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--trials", type=int, default=9, help="trials per run (default 9, as in E5)")
     ap.add_argument("--seeds", type=_seeds, default=[1], help="seeds, comma-separated (default 1)")
+    ap.add_argument(
+        "--similar",
+        type=float,
+        default=None,
+        help="the homing option 'similar': a view not mapped yet weighs the guesses by the mapped "
+        "places within this scene distance (default: the agent's default, off)",
+    )
     args = ap.parse_args(argv)
     if args.trials < 1:
         ap.error("--trials must be at least 1")
@@ -133,7 +145,7 @@ def main(argv: list[str] | None = None) -> None:
     figures = {"the agent's map": [], "the true map": []}
     for seed in args.seeds:
         for label, true_map in (("the agent's map", False), ("the true map", True)):
-            r = run(args.world, seed, args.trials, true_map)
+            r = run(args.world, seed, args.trials, true_map, args.similar)
             figures[label].append(late(r))
             goal = "no goal" if r["goal"] is None else f"goal {r['goal']:.1f} in from the platform"
             e5 = (f"trials 5-{args.trials} over the oracle {late(r):.2f}" if args.trials >= 5
