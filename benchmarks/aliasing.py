@@ -26,6 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from engine.agent.places import PlaceGraph
+from sbl_lang.errors import SblError
 from worlds import load_world
 
 WALLS = ("red", "green", "blue", "yellow")
@@ -45,7 +46,11 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = ap.parse_args(argv)
 
-    world = load_world(args.world)
+    try:
+        world = load_world(args.world)
+    except SblError as e:
+        print(e, file=sys.stderr)
+        sys.exit(2)
     world.reset(seed=args.seed)
     rng = np.random.default_rng(args.seed)
     (w, h), margin = world.spec.size, world.spec.robot.radius + 2.5

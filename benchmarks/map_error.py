@@ -28,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
+from sbl_lang.errors import SblError
 from worlds import load_world
 
 BLOCK = 100  # actions per line of the table
@@ -48,7 +49,11 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = ap.parse_args(argv)
 
-    world = load_world(args.world)
+    try:
+        world = load_world(args.world)
+    except SblError as e:
+        print(e, file=sys.stderr)
+        sys.exit(2)
     if getattr(world, "motions", None) is None:
         sys.exit(f"map_error: world '{world.name}' offers no motions, so the agent keeps no map")
     truth: dict[int, tuple[float, float, float]] = {}

@@ -36,6 +36,7 @@ from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
 from engine.agent.localise import ViewMap
+from sbl_lang.errors import SblError
 from worlds import load_world
 
 
@@ -141,6 +142,11 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if args.trials < 1:
         ap.error("--trials must be at least 1")
+    try:
+        load_world(args.world)  # a file that does not load stops here, before any run
+    except SblError as e:
+        print(e, file=sys.stderr)
+        sys.exit(2)
 
     figures = {"the agent's map": [], "the true map": []}
     for seed in args.seeds:

@@ -5,6 +5,8 @@ import importlib.util
 import math
 from pathlib import Path
 
+import pytest
+
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.homing import HomingConfig
@@ -116,3 +118,15 @@ def test_the_true_map_diagnostic_runs_both_maps_and_reports_the_e5_figure(capsys
     out = capsys.readouterr().out
     assert "seed 2, the agent's map: fewer than 5 trials, so no E5 figure" in out
     assert "seed 2, the true map:" in out
+
+
+@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing"])
+def test_the_diagnostics_refuse_a_world_file_that_does_not_load_with_its_place(script, tmp_path, capsys):
+    bad = tmp_path / "bad.sbl"
+    bad.write_text("world w: arena.\narena: size (48 48).\n")
+    for path in (bad, tmp_path / "missing.sbl"):
+        with pytest.raises(SystemExit) as e:
+            _load(script).main([str(path)])
+        assert e.value.code == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"{path}:") and "error" in err
