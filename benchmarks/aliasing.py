@@ -25,9 +25,8 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.common import load_world_or_exit
 from engine.agent.places import PlaceGraph
-from sbl_lang.errors import SblError
-from worlds import load_world
 
 WALLS = ("red", "green", "blue", "yellow")
 FAR = 8.0  # inches: more than a forward step (6) away counts as another place
@@ -46,11 +45,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = ap.parse_args(argv)
 
-    try:
-        world = load_world(args.world)
-    except SblError as e:
-        print(e, file=sys.stderr)
-        sys.exit(2)
+    world = load_world_or_exit(args.world)
     world.reset(seed=args.seed)
     rng = np.random.default_rng(args.seed)
     (w, h), margin = world.spec.size, world.spec.robot.radius + 2.5

@@ -25,11 +25,10 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.common import in_frame, load_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
-from sbl_lang.errors import SblError
-from worlds import load_world
 
 BLOCK = 100  # actions per line of the table
 
@@ -49,11 +48,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = ap.parse_args(argv)
 
-    try:
-        world = load_world(args.world)
-    except SblError as e:
-        print(e, file=sys.stderr)
-        sys.exit(2)
+    world = load_world_or_exit(args.world)
     if getattr(world, "motions", None) is None:
         sys.exit(f"map_error: world '{world.name}' offers no motions, so the agent keeps no map")
     truth: dict[int, tuple[float, float, float]] = {}
@@ -67,7 +62,7 @@ def main(argv: list[str] | None = None) -> None:
         if event["kind"] == "trial-start":
             skip.add(h.steps)
         elif event["kind"] == "action":  # logged after the action, before the map takes the view
-            truth[h.steps + 1] = _in_frame(world.pose, origin)
+            truth[h.steps + 1] = in_frame(world.pose, origin)
 
     agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=args.seed), log=log)
     agent.start()
@@ -109,19 +104,11 @@ def main(argv: list[str] | None = None) -> None:
             )
     platform = world.platform
     if h.goal is not None and platform is not None:
-        px, py, _ = _in_frame((*platform.centre, 0.0), origin)
+        px, py, _ = in_frame((*platform.centre, 0.0), origin)
         print(
             f"the goal remembered at ({h.goal[0]:.1f}, {h.goal[1]:.1f}), the platform's centre at "
             f"({px:.1f}, {py:.1f}): {math.hypot(h.goal[0] - px, h.goal[1] - py):.1f} in apart"
         )
-
-
-def _in_frame(pose, origin) -> tuple[float, float, float]:
-    """A world pose (inches, degrees) in the agent's frame: the first start at the origin, heading 0."""
-    ox, oy, oh = origin
-    c, s = math.cos(math.radians(-oh)), math.sin(math.radians(-oh))
-    dx, dy = pose[0] - ox, pose[1] - oy
-    return (c * dx - s * dy, s * dx + c * dy, math.radians(pose[2] - oh))
 
 
 if __name__ == "__main__":

@@ -32,12 +32,11 @@ from pathlib import Path
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.common import in_frame, load_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
 from engine.agent.localise import ViewMap
-from sbl_lang.errors import SblError
-from worlds import load_world
 
 
 class TrueViewMap(ViewMap):
@@ -56,7 +55,7 @@ class TrueViewMap(ViewMap):
 def run(world_file: str | None, seed: int, trials: int, true_map: bool, similar: float | None = None) -> dict:
     """One run: actions and oracle per trial, the filter's median error per trial, the goal's error.
     ``similar``: the homing option of that name (None: the default)."""
-    world = load_world(world_file)
+    world = load_world_or_exit(world_file)
     if getattr(world, "motions", None) is None:
         sys.exit(f"true_map: world '{world.name}' offers no motions, so the agent keeps no map")
     world.reset(seed=seed)  # the first start, the agent's origin (the agent resets the same way)
@@ -107,14 +106,6 @@ def late(result: dict) -> float:
     return sum(result["actions"][4:]) / oracle if oracle else math.nan
 
 
-def in_frame(pose, origin) -> tuple[float, float, float]:
-    """A world pose (inches, degrees) in the agent's frame: the first start at the origin, heading 0."""
-    ox, oy, oh = origin
-    c, s = math.cos(math.radians(-oh)), math.sin(math.radians(-oh))
-    dx, dy = pose[0] - ox, pose[1] - oy
-    return (c * dx - s * dy, s * dx + c * dy, math.radians(pose[2] - oh))
-
-
 def _seeds(text: str) -> list[int]:
     try:
         seeds = [int(s) for s in text.split(",") if s.strip()]
@@ -142,11 +133,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if args.trials < 1:
         ap.error("--trials must be at least 1")
-    try:
-        load_world(args.world)  # a file that does not load stops here, before any run
-    except SblError as e:
-        print(e, file=sys.stderr)
-        sys.exit(2)
+    load_world_or_exit(args.world)  # a file that does not load stops here, before any run
 
     figures = {"the agent's map": [], "the true map": []}
     for seed in args.seeds:

@@ -67,8 +67,8 @@ def test_the_map_error_measurement_compares_the_map_with_the_true_pose_in_the_ag
 
 
 def _map_errors_after_30_actions(true_map: bool) -> list[float]:
-    """Each mapped pose against the world's pose at the step that recorded it (seed 2), by
-    map_error's frame; the map labelled by true_map's TrueViewMap, or the agent's own."""
+    """Each mapped pose against the world's pose at the step that recorded it (seed 2), logged
+    as map_error does; the map labelled by true_map's TrueViewMap, or the agent's own."""
     tm, me = _load("true_map"), _load("map_error")
     world = load_world(None)
     world.reset(seed=2)
@@ -78,7 +78,7 @@ def _map_errors_after_30_actions(true_map: bool) -> list[float]:
 
     def log(event):
         if event["kind"] == "action" and homing:
-            truth[homing[0].steps + 1] = me._in_frame(world.pose, origin)
+            truth[homing[0].steps + 1] = me.in_frame(world.pose, origin)
 
     agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2), log=log)
     homing.append(agent.homing)
@@ -99,9 +99,9 @@ def _map_errors_after_30_actions(true_map: bool) -> list[float]:
 
 def test_the_true_map_diagnostic_puts_the_true_pose_of_each_step_in_the_map():
     """benchmarks/true_map.py replaces each pose the agent maps by the world's pose at that step,
-    in the agent's frame: checked against map_error's own frame (two writings of one transform)
-    at the steps the poses were recorded at. The agent's own map, over the same actions, is off
-    by inches, so the check can tell a map that is not the truth."""
+    in the agent's frame (benchmarks/common.py's, whose orientation the map_error test checks):
+    checked at the steps the poses were recorded at. The agent's own map, over the same actions,
+    is off by inches, so the check can tell a map that is not the truth."""
     true, own = _map_errors_after_30_actions(True), _map_errors_after_30_actions(False)
     assert len(true) >= 20 and len(own) >= 20
     assert max(true) < 1e-9

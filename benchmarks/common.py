@@ -1,0 +1,31 @@
+"""What the agent's diagnostics share: loading the world a user names, and the agent's frame.
+
+Not a benchmark of its own; map_error.py, true_map.py and aliasing.py import it.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any
+
+from sbl_lang.errors import SblError
+from worlds import load_world
+
+
+def load_world_or_exit(path: str | None) -> Any:
+    """The world in ``path`` (None: the built-in water maze); a file that does not load is
+    reported with its file, line and column, and the script exits 2."""
+    try:
+        return load_world(path)
+    except SblError as e:
+        print(e.format_all(), file=sys.stderr)
+        sys.exit(2)
+
+
+def in_frame(pose, origin) -> tuple[float, float, float]:
+    """A world pose (inches, degrees) in the agent's frame: the first start at the origin, heading 0."""
+    ox, oy, oh = origin
+    c, s = math.cos(math.radians(-oh)), math.sin(math.radians(-oh))
+    dx, dy = pose[0] - ox, pose[1] - oy
+    return (c * dx - s * dy, s * dx + c * dy, math.radians(pose[2] - oh))
