@@ -227,7 +227,8 @@ class Homing:
     def moved_by(self, action: str, blocked: bool, on_goal: bool, place: int | None,
                  look_alikes: Sequence[int] = ()) -> None:
         """One commanded motion and the view after it: move the guesses, weigh them by the
-        view's place (or, when it is not mapped, by ``look_alikes``), map the view."""
+        view's place (or by ``look_alikes``, when given: ``look_alikes()`` gives them for a
+        view whose place is not mapped), map the view."""
         ahead, turn = self.motions.get(action, (0.0, 0.0))
         f = self.filter
         f.move(ahead, turn, blocked)
@@ -239,7 +240,7 @@ class Homing:
         self.steps += 1
         self.trial_steps += 1
         recent = self.steps - self.config.localise.recent
-        if look_alikes and (place is None or place not in self.view_map.records):
+        if look_alikes:
             rows = np.vstack([self.view_map.records[p] for p in look_alikes])
             f.see_rows(rows, recent, self.config.similar_widen)
         else:
