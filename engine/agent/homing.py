@@ -73,7 +73,19 @@ class HomingConfig:
     from its start gives that start a vector (the commanded motion from the start to
     the goal, trusted on its own: over a few actions it drifts little), which later
     trials from there follow (0: never); ``mapped``: the spread (inches) under which
-    the filter's estimate enters the map; ``similar``: a view whose own place is not
+    the filter's estimate enters the map; ``drift``: square inches per action of its
+    trial added to the variance by which a pose where the signal came is fused with the
+    remembered goal (the filter is often surer than the motion it has summed warrants, and
+    a long first trial pins the goal where it drifted to; 0: none, the default);
+    ``anchor_start``: a start seen before is turned, where the signal comes, so that the
+    motion commanded from it leads to the remembered goal (the filter's heading is the
+    start's plus the turns, so without it an error in the start's heading stays; off by
+    default); ``start_within``: a new start's pose is learned only from a signal within
+    this many actions of it (the motion summed over a longer trial, with its walls, is too
+    far off; the start stays unknown and the next trial from it begins lost; 0: always,
+    the default). docs/agent.md has what the three do: together they take the arena's
+    E5 from a median of 3.9 times the oracle to 3.4 over 30 seeds, and make E6 worse;
+    ``similar``: a view whose own place is not
     in the map weighs the guesses by the poses of the ``similar_places`` mapped places
     nearest to it in scene distance, within this distance (0: never, the default),
     each pose's variance widened by ``similar_widen`` square inches (a look-alike is
@@ -98,6 +110,9 @@ class HomingConfig:
     similar: float = 0.0
     similar_places: int = 3
     similar_widen: float = 16.0
+    drift: float = 0.0
+    anchor_start: bool = False
+    start_within: int = 0
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 
 
@@ -143,11 +158,19 @@ class Homing:
     trial_steps: int = 0
     filter: ParticleFilter = field(init=False)
     _todo: list[tuple[float, float]] = field(default_factory=list)
-    _signal: list[tuple[float, float, float]] = field(default_factory=list)
+    #: this trial's estimates with the signal on: x, y, the filter's variance, and the
+    #: drift's (``drift`` times the actions of the trial so far)
+    _signal: list[tuple[float, float, float, float]] = field(default_factory=list)
+    #: the remembered goal's variance without the drift, for telling whether two agree
+    _goal_agree: float = math.inf
     #: the commanded motion summed since the trial began, and the start's pose it gave
     #: when the filter was first sure in this trial (a new start's pose)
     _odometry: tuple[float, float, float] = (0.0, 0.0, 0.0)
     _start_guess: tuple[float, float, float] | None = None
+    #: the signal came in this trial after more than ``start_within`` actions
+    _late_signal: bool = False
+    #: homing went to the remembered place and round its rings without the signal, this trial
+    _searched_in_vain: bool = False
 
     def __post_init__(self) -> None:
         self.view_map.keep = self.config.localise.records
@@ -161,6 +184,8 @@ class Homing:
         self._signal = []
         self._odometry = (0.0, 0.0, 0.0)
         self._start_guess = None
+        self._late_signal = False
+        self._searched_in_vain = False
         self.trial_steps = 0
         for s in self.starts:
             if self.same_start(scene, s.scene):
@@ -182,34 +207,41 @@ class Homing:
         """Learn the start's pose if it was new, and where the signal came (None: it never came).
 
         The filter's estimates with the signal on are averaged, each weighing
-        by the inverse of its variance; the result is fused with the remembered
-        position when they agree (within ``moved`` standard deviations) and
-        replaces it when they do not and homing missed it in this trial (the
-        goal moved) or the new one is the surer.
+        by the inverse of its variance (the filter's, plus the drift's); the
+        result is fused with the remembered position, by those variances, when
+        they agree (within ``moved`` standard deviations of the filter's alone)
+        and replaces it when they do not and homing missed it in this trial (the
+        goal moved) or the new one is the surer; and when homing went round the
+        remembered position in vain and the signal came beyond the rings.
         """
         s = self.start
         if s is None:
             return None
         s.trials += 1
-        if s.pose is None and self._start_guess is not None:  # no signal came: the first sure pose's
-            s.pose = self._start_guess
+        if s.pose is None and self._start_guess is not None and not (reached and self._late_signal):
+            s.pose = self._start_guess  # no signal came: the first sure pose's
         if not reached or not self._signal:
             return None
-        w = [1.0 / (v + 1.0) for (_, _, v) in self._signal]
+        w = [1.0 / (v + d + 1.0) for (_, _, v, d) in self._signal]
         total = sum(w)
         gx = sum(p[0] * k for p, k in zip(self._signal, w)) / total
         gy = sum(p[1] * k for p, k in zip(self._signal, w)) / total
-        var = min(v for (_, _, v) in self._signal) + 1.0
+        var = min(v + d for (_, _, v, d) in self._signal) + 1.0
+        agree = min(v for (_, _, v, _) in self._signal) + 1.0
         if self.goal is None:
-            self.goal, self.goal_variance = (gx, gy), var
+            self.goal, self.goal_variance, self._goal_agree = (gx, gy), var, agree
         else:
             apart = math.dist(self.goal, (gx, gy))
-            if apart <= self.config.moved * math.sqrt(var + self.goal_variance) + self.config.arrive:
+            # homing searched the remembered place and its rings in vain, and the signal came
+            # beyond them: the goal moved, however unsure both positions are
+            moved = self._searched_in_vain and apart > self.config.arrive + max(self.config.rings, default=0.0)
+            if not moved and apart <= self.config.moved * math.sqrt(agree + self._goal_agree) + self.config.arrive:
                 k = self.goal_variance / (self.goal_variance + var)
                 self.goal = (self.goal[0] + k * (gx - self.goal[0]), self.goal[1] + k * (gy - self.goal[1]))
                 self.goal_variance = (1 - k) * self.goal_variance
-            elif self.missed or var < self.goal_variance:
-                self.goal, self.goal_variance = (gx, gy), var
+                self._goal_agree = self._goal_agree * agree / (self._goal_agree + agree)
+            elif moved or self.missed or var < self.goal_variance:
+                self.goal, self.goal_variance, self._goal_agree = (gx, gy), var, agree
         return self.goal
 
     # ---- moving
@@ -250,8 +282,11 @@ class Homing:
         first = on_goal and not self._signal
         spread = self._update_estimate(place)
         if on_goal and spread <= self.config.mapped:
-            self._signal.append((self.x, self.y, spread * spread))
-        if first and spread <= self.config.mapped:
+            self._signal.append((self.x, self.y, spread * spread, self.config.drift * self.trial_steps))
+        if first:
+            self._late_signal = 0 < self.config.start_within < self.trial_steps
+        new_start = self.start is not None and self.start.pose is None
+        if first and spread <= self.config.mapped and not (self._late_signal and new_start):
             self._start_from_here(spread)
         if first and self.trial_steps <= self.config.direct and self.start is not None:
             self.start.vector = (ox, oy)
@@ -263,6 +298,16 @@ class Homing:
         if s is None or s is self.starts[0]:
             return
         guess = self._start_seen_from_here()
+        ox, oy, _ = self._odometry
+        if (self.config.anchor_start and s.pose is not None and s.variance < math.inf
+                and self.goal is not None and math.hypot(ox, oy) >= 6.0):
+            # the robot is at the goal: turn the known start so that the motion commanded
+            # since it leads to the goal, and slide it along that line to the right length
+            px, py, _ = s.pose
+            gx, gy = self.goal
+            sh = math.atan2(gy - py, gx - px) - math.atan2(oy, ox)
+            c, sn = math.cos(sh), math.sin(sh)
+            guess = (gx - (c * ox - sn * oy), gy - (sn * ox + c * oy), _wrap(sh))
         var = spread * spread + 1.0
         if s.pose is None or s.variance == math.inf:
             s.pose, s.variance = guess, var
@@ -342,6 +387,7 @@ class Homing:
             if self._todo:  # the nearest of the rest next
                 self._todo.sort(key=lambda p: math.dist(p, here))
         if not self._todo:
+            self._searched_in_vain = True
             return None, self._miss("at the remembered place and around it without the goal signal")
         if self.homing_steps >= self.config.budget:
             return None, self._miss(f"not there in {self.homing_steps} actions")

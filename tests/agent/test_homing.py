@@ -165,6 +165,31 @@ def test_homing_at_the_remembered_place_without_the_signal_searches_around_it_th
     assert {(1, 0), (0, 1), (-1, 0), (0, -1)} <= seen
 
 
+def test_a_goal_searched_in_vain_is_replaced_by_a_signal_beyond_the_rings_however_unsure():
+    """The remembered goal at (0, 0) is unsure (variance 100: a long trial's); homing goes
+    there and round its ring without the signal; the signal then comes 14 inches away, after
+    80 more actions (unsure too). Agreeing within 3 standard deviations, the two would be
+    fused (to about (10, 0)); searched in vain, the new one replaces the old (the goal
+    moved, as in E6)."""
+    h = homing(rings=(4.0,), ring_points=(4,), budget=200)
+    h.begin_trial(scene(100), None)
+    h.goal, h.goal_variance = (0.0, 0.0), 100.0
+    h._update_estimate(None)
+    for _ in range(200):
+        a, missed = h.choose(lambda a: True)
+        if a is None:
+            assert "around it" in missed
+            break
+        h.moved_by(a, blocked=False, on_goal=False, place=None)
+    else:
+        pytest.fail("homing never gave up")
+    for i in range(80):
+        h.moved_by("left" if i % 2 else "right", blocked=False, on_goal=False, place=None)
+    h.filter.at((14.0, 0.0, 0.0))
+    h.moved_by("left", blocked=False, on_goal=True, place=None)
+    assert h.end_trial(reached=True) is not None and math.dist(h.goal, (14.0, 0.0)) < 1.5
+
+
 def test_a_start_is_recognised_by_its_scene_and_the_first_start_is_the_frames_origin():
     h = homing()
     first = h.begin_trial(scene(100), None)
@@ -189,6 +214,82 @@ def test_the_goal_is_remembered_where_the_signal_came_and_replaced_when_homing_m
         h.moved_by(a, blocked=False, on_goal=a == "forward" and h.y > 10, place=None)
     g2 = h.end_trial(reached=True)
     assert g2 is not None and g2[1] > 10 and abs(g2[0]) < 4.0
+
+
+def test_a_signal_after_a_long_trial_counts_for_less_than_one_after_a_short_one():
+    """With ``drift`` a signal's variance grows by that many square inches per action of
+    its trial (the filter is often surer than its drift warrants). The filter is sure at
+    both signals (put there, as a view would put it); the first comes after 40 actions at
+    (12, 0), the second after 3 at (10.4, 6): the goal ends near the second, and without
+    the drift halfway between them."""
+    out = {}
+    for drift in (0.5, 0.0):
+        h = homing(drift=drift)
+        h.begin_trial(scene(100), None)
+        for i in range(38):
+            h.moved_by("left" if i % 2 else "right", blocked=False, on_goal=False, place=None)
+        h.filter.at((12.0, 0.0, 0.0))
+        h.moved_by("left", blocked=False, on_goal=False, place=None)
+        h.filter.at((12.0, 0.0, 0.0))
+        h.moved_by("right", blocked=False, on_goal=True, place=None)
+        h.end_trial(reached=True)
+        assert (h.goal_variance >= 0.5 * 40) == (drift > 0)
+        h.begin_trial(scene(100), None)
+        h.moved_by("left", blocked=False, on_goal=False, place=None)
+        h.moved_by("forward", blocked=False, on_goal=False, place=None)
+        h.filter.at((10.4, 6.0, math.radians(30)))
+        h.moved_by("right", blocked=False, on_goal=True, place=None)
+        h.end_trial(reached=True)
+        out[drift] = h.goal
+    assert math.dist(out[0.5], (10.4, 6.0)) < 1.5
+    assert math.dist(out[0.0], (10.4, 6.0)) > 2.0
+
+
+def test_a_known_start_is_turned_so_that_the_motion_from_it_leads_to_the_goal():
+    """A second start believed at (10, 0) heading 30 degrees; the goal is at (10, 20). The
+    robot turns left 90 degrees and drives 18 inches and the signal comes. The motion
+    commanded from the start points 90 degrees left of its heading, so the start faces 0
+    degrees, not 30: with ``anchor_start`` its heading moves most of the way there (the start's
+    variance, 16 square inches, is larger than the signal's); without, it stays well off (the
+    filter's heading is the start's plus the turns, pulled a little by the goal's position)."""
+    headings = {}
+    for anchor in (True, False):
+        h = homing(anchor_start=anchor)
+        h.begin_trial(scene(100), None)
+        h.goal, h.goal_variance = (10.0, 20.0), 1.0
+        second = h.begin_trial(scene(900), None)
+        second.pose, second.variance = (10.0, 0.0, math.radians(30)), 16.0
+        h.begin_trial(scene(900), None)
+        for a in ["left", "left", "left", "forward", "forward"]:
+            h.moved_by(a, blocked=False, on_goal=False, place=None)
+        h.moved_by("forward", blocked=False, on_goal=True, place=None)
+        assert second.pose is not None
+        headings[anchor] = math.degrees(second.pose[2])
+        if anchor:  # and it lies on the line from the goal back along the motion
+            assert math.dist(second.pose[:2], (10.0, 2.0)) < 4.0
+    assert abs(headings[True]) < 10.0
+    assert headings[False] > 18.0
+
+
+def test_a_new_start_is_learned_only_from_a_signal_that_came_soon_enough():
+    """A new start, the filter sure all along (put at (0, 20), (6, 20), (12, 20) facing east
+    before each of 3 drives, as views would): the signal at (18, 20) gives the start the
+    pose 18 inches back along the drives, (0, 20); the same after more than ``start_within``
+    actions leaves it unknown, so the next trial from it begins lost."""
+    poses = {}
+    for turns in (0, 70):
+        h = homing(start_within=60)
+        h.begin_trial(scene(100), None)
+        new = h.begin_trial(scene(900), None)
+        for i in range(turns):
+            h.moved_by("left" if i % 2 else "right", blocked=False, on_goal=False, place=None)
+        for k in range(3):
+            h.filter.at((6.0 * k, 20.0, 0.0))
+            h.moved_by("forward", blocked=False, on_goal=k == 2, place=None)
+        h.end_trial(reached=True)
+        poses[turns] = new.pose
+    assert poses[0] is not None and math.dist(poses[0][:2], (0.0, 20.0)) < 2.0
+    assert poses[70] is None
 
 
 def test_the_arena_offers_its_nominal_motions_and_a_swap_does_not_change_them():
