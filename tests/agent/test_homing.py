@@ -32,6 +32,18 @@ def homing(seed: int = 1, **config) -> Homing:
     return Homing(MOTIONS, same, np.random.default_rng(seed), HomingConfig(**config))
 
 
+def home_until_it_gives_up(h: Homing, after_each=lambda: None, limit: int = 200) -> None:
+    """Let homing steer, no signal anywhere, until it says it searched round the goal in vain."""
+    for _ in range(limit):
+        a, missed = h.choose(lambda a: True)
+        if a is None:
+            assert missed is not None and "around it" in missed
+            return
+        h.moved_by(a, blocked=False, on_goal=False, place=None)
+        after_each()
+    pytest.fail("homing never gave up")
+
+
 def test_a_filter_moved_without_views_follows_the_commanded_motions():
     f = ParticleFilter(np.random.default_rng(3), LocaliseConfig(particles=400))
     f.at((0.0, 0.0, 0.0))
@@ -152,15 +164,7 @@ def test_homing_at_the_remembered_place_without_the_signal_searches_around_it_th
     h.goal, h.goal_variance = (0.0, 0.0), 1.0  # here already, and no signal
     h._update_estimate(None)
     seen = set()
-    for _ in range(200):
-        a, missed = h.choose(lambda a: True)
-        if a is None:
-            assert "around it" in missed
-            break
-        h.moved_by(a, blocked=False, on_goal=False, place=None)
-        seen.add((round(h.x / 7), round(h.y / 7)))
-    else:
-        pytest.fail("homing never gave up")
+    home_until_it_gives_up(h, lambda: seen.add((round(h.x / 7), round(h.y / 7))))
     # it went round the ring: east, north, west and south of the remembered place
     assert {(1, 0), (0, 1), (-1, 0), (0, -1)} <= seen
 
@@ -175,14 +179,7 @@ def test_a_goal_searched_in_vain_is_replaced_by_a_signal_beyond_the_rings_howeve
     h.begin_trial(scene(100), None)
     h.goal, h.goal_variance = (0.0, 0.0), 100.0
     h._update_estimate(None)
-    for _ in range(200):
-        a, missed = h.choose(lambda a: True)
-        if a is None:
-            assert "around it" in missed
-            break
-        h.moved_by(a, blocked=False, on_goal=False, place=None)
-    else:
-        pytest.fail("homing never gave up")
+    home_until_it_gives_up(h)
     for i in range(80):
         h.moved_by("left" if i % 2 else "right", blocked=False, on_goal=False, place=None)
     h.filter.at((14.0, 0.0, 0.0))
