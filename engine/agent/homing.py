@@ -16,7 +16,8 @@ worlds do not):
 - where the goal signal came is remembered in the frame: the mean of the
   filter's estimates with the signal on, fused with what it remembered when
   they agree and replacing it when they do not and homing missed it (the goal
-  moved) or the new one is the surer;
+  moved) or the new one is the surer, or when homing went round it in vain and
+  the signal came beyond the rings searched;
 - each start is recognised by its scene (the goal list's similarity); a start
   seen before begins the filter at its pose, a new one begins it lost (guesses
   drawn from the map), and its pose is learned where the signal first comes
@@ -73,24 +74,25 @@ class HomingConfig:
     from its start gives that start a vector (the commanded motion from the start to
     the goal, trusted on its own: over a few actions it drifts little), which later
     trials from there follow (0: never); ``mapped``: the spread (inches) under which
-    the filter's estimate enters the map; ``drift``: square inches per action of its
-    trial added to the variance by which a pose where the signal came is fused with the
-    remembered goal (the filter is often surer than the motion it has summed warrants, and
-    a long first trial pins the goal where it drifted to; 0: none, the default);
-    ``anchor_start``: a start seen before is turned, where the signal comes, so that the
-    motion commanded from it leads to the remembered goal (the filter's heading is the
-    start's plus the turns, so without it an error in the start's heading stays; off by
-    default); ``start_within``: a new start's pose is learned only from a signal within
-    this many actions of it (the motion summed over a longer trial, with its walls, is too
-    far off; the start stays unknown and the next trial from it begins lost; 0: always,
-    the default). docs/agent.md has what the three do: together they take the arena's
-    E5 from a median of 3.9 times the oracle to 3.4 over 30 seeds, and make E6 worse;
-    ``similar``: a view whose own place is not
+    the filter's estimate enters the map; ``similar``: a view whose own place is not
     in the map weighs the guesses by the poses of the ``similar_places`` mapped places
     nearest to it in scene distance, within this distance (0: never, the default),
     each pose's variance widened by ``similar_widen`` square inches (a look-alike is
     weaker evidence than a second sight of the place; docs/agent.md has what 0.25
     does: it pays with a map without error, not yet with the agent's own).
+
+    Three more options, off by default: ``drift``, square inches per action of its
+    trial added to the variance by which a pose where the signal came is fused with
+    the remembered goal (the filter is often surer than the motion it has summed
+    warrants, and a long first trial pins the goal where it drifted to);
+    ``anchor_start``, a start seen before is turned, where the signal comes, so that
+    the motion commanded from it leads to the remembered goal (the filter's heading
+    is the start's plus the turns, so without it an error in the start's heading
+    stays); ``start_within``, a new start's pose is learned only from a signal within
+    this many actions of it (the motion summed over a longer trial, with its walls,
+    is too far off; the start stays unknown and the next trial from it begins lost;
+    0: always). docs/agent.md has what they do: together they take the arena's E5
+    from a median of 3.9 times the oracle to 3.4 over 30 seeds, and make E6 worse.
     """
 
     enabled: bool = True
