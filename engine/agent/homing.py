@@ -299,7 +299,6 @@ class Homing:
         s = self.start
         if s is None or s is self.starts[0]:
             return
-        guess = self._start_seen_from_here()
         ox, oy, _ = self._odometry
         if (self.config.anchor_start and s.pose is not None and s.variance < math.inf
                 and self.goal is not None and math.hypot(ox, oy) >= 6.0):
@@ -307,9 +306,9 @@ class Homing:
             # since it leads to the goal, and slide it along that line to the right length
             px, py, _ = s.pose
             gx, gy = self.goal
-            sh = math.atan2(gy - py, gx - px) - math.atan2(oy, ox)
-            c, sn = math.cos(sh), math.sin(sh)
-            guess = (gx - (c * ox - sn * oy), gy - (sn * ox + c * oy), _wrap(sh))
+            guess = self._start_behind(gx, gy, math.atan2(gy - py, gx - px) - math.atan2(oy, ox))
+        else:
+            guess = self._start_seen_from_here()
         var = spread * spread + 1.0
         if s.pose is None or s.variance == math.inf:
             s.pose, s.variance = guess, var
@@ -342,10 +341,15 @@ class Homing:
 
     def _start_seen_from_here(self) -> tuple[float, float, float]:
         """Where the trial began, by this pose less the motion commanded since."""
-        ox, oy, oh = self._odometry
-        sh = _wrap(self.heading - oh)
+        return self._start_behind(self.x, self.y, self.heading - self._odometry[2])
+
+    def _start_behind(self, x: float, y: float, start_heading: float) -> tuple[float, float, float]:
+        """The start's pose, for a start facing ``start_heading`` from which the motion
+        commanded since the trial began leads to (x, y)."""
+        ox, oy, _ = self._odometry
+        sh = _wrap(start_heading)
         c, s = math.cos(sh), math.sin(sh)
-        return (self.x - (c * ox - s * oy), self.y - (s * ox + c * oy), sh)
+        return (x - (c * ox - s * oy), y - (s * ox + c * oy), sh)
 
     # ---- choosing
     def _control(self) -> tuple[tuple[float, float, float], tuple[float, float] | None]:

@@ -377,8 +377,8 @@ class Agent:
         place = self.planner.places.place_of(after, create=False)
         if self.homing is not None:
             self.homing.motions = self.world.motions
-            blocked = self.planner.places.between(before, after) < self.config.homing.blocked
             pg = self.planner.places
+            blocked = pg.between(before, after) < self.config.homing.blocked
             alike = self.homing.look_alikes(place, lambda: pg.distances(*pg.vector(after)))
             self.homing.moved_by(action, blocked, on_goal, place, alike)
         if place is not None:
