@@ -120,7 +120,7 @@ def test_the_true_map_diagnostic_runs_both_maps_and_reports_the_e5_figure(capsys
     assert "seed 2, the true map:" in out
 
 
-@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing"])
+@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing", "homing_snapshot"])
 def test_the_diagnostics_refuse_a_world_file_that_does_not_load_with_its_place(script, tmp_path, capsys):
     bad = tmp_path / "bad.sbl"
     bad.write_text("world w: arena.\narena: size (48 48).\n")
@@ -130,3 +130,38 @@ def test_the_diagnostics_refuse_a_world_file_that_does_not_load_with_its_place(s
         assert e.value.code == 2
         err = capsys.readouterr().err
         assert err.startswith(f"{path}:") and "error" in err
+
+
+def test_the_homing_snapshot_replays_the_run_the_agent_would_have_had(capsys):
+    """benchmarks/homing_snapshot.py: replica 0 of the default settings, replayed from the state
+    after trial 1, is the agent's own trial 2 (the fork shares nothing, so replica 0 of the
+    second variant starts from the same state too); every action of a replayed trial is counted
+    in exactly one phase."""
+    hs = _load("homing_snapshot")
+    plain = Agent(load_world(None), config=AgentConfig(seed=2))
+    own = [r.actions for r in plain.run_trials(2)]
+    agent = hs.learned(None, 2, 1)
+    first = hs.forked(agent, {}, 2, 0, 1)
+    again = hs.forked(agent, {}, 2, 0, 1)
+    assert first["actions"] == again["actions"] == own[1:]
+    assert sum(first["phases"][0].values()) == first["actions"][0]
+    other = hs.forked(agent, {}, 2, 1, 1)  # reseeded: the same state, other noise
+    assert sum(other["phases"][0].values()) == other["actions"][0]
+    hs.main(["--seeds", "2", "--replicas", "2", "--learn", "1", "--trials", "1",
+             "--variants", '{"default": {}, "no rings": {"rings": [], "ring_points": []}}'])
+    out = capsys.readouterr().out
+    assert f"seed 2 default replica 0: {own[1]} (oracle 7)" in out
+    assert "no rings: 2 runs" in out and "against default: geometric mean of the ratios" not in out
+
+
+@pytest.mark.parametrize("text, says", [
+    ("{bad", "is not JSON"),
+    ('{"x": {"nope": 1}}', "no homing setting named nope"),
+    ('{"x": {"rings": 4}}', "rings must be a list"),
+    ("[]", "an object of named settings"),
+])
+def test_the_homing_snapshot_refuses_settings_it_cannot_use(text, says, capsys):
+    with pytest.raises(SystemExit) as e:
+        _load("homing_snapshot").main(["--variants", text])
+    assert e.value.code == 2
+    assert says in capsys.readouterr().err
