@@ -1,5 +1,5 @@
-"""The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py
-and true_map.py) run and measure what they say."""
+"""The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py,
+true_map.py and homing_snapshot.py) run and measure what they say."""
 
 import importlib.util
 import math
