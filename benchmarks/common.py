@@ -1,10 +1,12 @@
 """What the agent's diagnostics share: loading the world a user names, and the agent's frame.
 
-Not a benchmark of its own; map_error.py, true_map.py and aliasing.py import it.
+Not a benchmark of its own; map_error.py, true_map.py, aliasing.py and homing_snapshot.py
+import it.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from typing import Any
@@ -29,3 +31,14 @@ def in_frame(pose, origin) -> tuple[float, float, float]:
     c, s = math.cos(math.radians(-oh)), math.sin(math.radians(-oh))
     dx, dy = pose[0] - ox, pose[1] - oy
     return (c * dx - s * dy, s * dx + c * dy, math.radians(pose[2] - oh))
+
+
+def seed_list(text: str) -> list[int]:
+    """``--seeds``: whole numbers separated by commas (argparse reports a bad one)."""
+    try:
+        seeds = [int(s) for s in text.split(",") if s.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seeds must be whole numbers separated by commas, not '{text}'")
+    if not seeds:
+        raise argparse.ArgumentTypeError("give at least one seed")
+    return seeds

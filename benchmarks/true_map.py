@@ -32,7 +32,7 @@ from pathlib import Path
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import in_frame, load_world_or_exit
+from benchmarks.common import in_frame, load_world_or_exit, seed_list
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -106,23 +106,13 @@ def late(result: dict) -> float:
     return sum(result["actions"][4:]) / oracle if oracle else math.nan
 
 
-def _seeds(text: str) -> list[int]:
-    try:
-        seeds = [int(s) for s in text.split(",") if s.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"seeds must be whole numbers separated by commas, not '{text}'")
-    if not seeds:
-        raise argparse.ArgumentTypeError("give at least one seed")
-    return seeds
-
-
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
         "world", nargs="?", default=None, help="an arena script (default: the built-in water maze)"
     )
     ap.add_argument("--trials", type=int, default=9, help="trials per run (default 9, as in E5)")
-    ap.add_argument("--seeds", type=_seeds, default=[1], help="seeds, comma-separated (default 1)")
+    ap.add_argument("--seeds", type=seed_list, default=[1], help="seeds, comma-separated (default 1)")
     ap.add_argument(
         "--similar",
         type=float,
