@@ -1,5 +1,5 @@
 """The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py,
-true_map.py and homing_snapshot.py) run and measure what they say."""
+true_map.py, homing_snapshot.py and drives.py) run and measure what they say."""
 
 import importlib.util
 import math
@@ -66,6 +66,37 @@ def test_the_map_error_measurement_compares_the_map_with_the_true_pose_in_the_ag
     assert float(first.split()[2]) < 4.0
 
 
+def test_the_drive_measurement_follows_every_drive_along_the_robots_heading():
+    """Seed 2's first trial (41 actions): one row per forward or backward action, and a drive
+    whose view changed much went about its commanded length, forward ahead and backward behind
+    (the robot spec: forward 6, backward 4; a heading or sign mistake would put them far off)."""
+    from collections import Counter
+
+    rows = _load("drives").measure(None, 2, 1)
+    world = load_world(None)
+    events = []
+    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2), log=events.append)
+    agent.start()
+    agent.run_trial(None)  # the same run: the same seed
+    drives = Counter(e["action"] for e in events if e["kind"] == "action" and e["action"] in ("forward", "backward"))
+    assert Counter(r[0] for r in rows) == drives and len(rows) > 10
+    for action, ahead in (("forward", 6.0), ("backward", -4.0)):
+        free = sorted(r[3] for r in rows if r[0] == action and r[2] >= 0.12)
+        assert free, action
+        assert abs(free[len(free) // 2] - ahead) < 1.0
+
+
+def test_the_drive_table_counts_each_drive_in_one_band():
+    rows = [("forward", 6.0, 0.01, 0.2), ("forward", 6.0, 0.04, 0.5), ("forward", 6.0, 0.5, 3.0),
+            ("forward", 6.0, 0.5, 5.9), ("backward", -4.0, 0.2, -4.1)]
+    lines = _load("drives").table(rows)
+    assert lines[0] == "backward (commands 4 in): 1 drives, 0 cut short"
+    assert lines[3] == "forward (commands 6 in): 4 drives, 3 cut short"
+    bands = {line.split()[0]: line.split()[1:] for line in lines[5:]}
+    assert bands == {"0-0.03": ["1", "1", "1", "0.20"], "0.03-0.05": ["1", "1", "1", "0.50"],
+                     "0.4": ["and", "over", "2", "0", "1", "4.45"]}
+
+
 def _map_errors_after_30_actions(true_map: bool) -> list[float]:
     """Each mapped pose against the world's pose at the step that recorded it (seed 2), logged
     as map_error does; the map labelled by true_map's TrueViewMap, or the agent's own."""
@@ -120,7 +151,7 @@ def test_the_true_map_diagnostic_runs_both_maps_and_reports_the_e5_figure(capsys
     assert "seed 2, the true map:" in out
 
 
-@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing", "homing_snapshot"])
+@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing", "homing_snapshot", "drives"])
 def test_the_diagnostics_refuse_a_world_file_that_does_not_load_with_its_place(script, tmp_path, capsys):
     bad = tmp_path / "bad.sbl"
     bad.write_text("world w: arena.\narena: size (48 48).\n")
