@@ -42,3 +42,14 @@ def seed_list(text: str) -> list[int]:
     if not seeds:
         raise argparse.ArgumentTypeError("give at least one seed")
     return seeds
+
+
+def diagnostic_parser(doc: str, seeds: list[int]) -> argparse.ArgumentParser:
+    """The arguments the arena diagnostics share: the world (an arena script; none: the built-in
+    water maze) and ``--seeds`` (default ``seeds``); the description is the first paragraph of
+    the script's ``doc``."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("world", nargs="?", default=None, help="an arena script (default: the built-in water maze)")
+    shown = f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1)) else ",".join(map(str, seeds))
+    ap.add_argument("--seeds", type=seed_list, default=seeds, help=f"seeds, comma-separated (default {shown})")
+    return ap

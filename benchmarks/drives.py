@@ -18,9 +18,9 @@ docs/agent.md quotes its figures for the built-in water maze (seeds 1-6, 4 trial
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +28,7 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import load_world_or_exit, seed_list
+from benchmarks.common import diagnostic_parser, load_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -43,7 +43,9 @@ def measure(path: str | None, seed: int, trials: int) -> list[tuple[str, float, 
     drive in the first ``trials`` trials of one run."""
     world = load_world_or_exit(path)
     if getattr(world, "motions", None) is None:
-        sys.exit(f"drives: world '{world.name}' offers no motions, so no drive has a commanded length")
+        sys.exit(
+            f"drives: world '{world.name}' offers no motions, so no drive has a commanded length"
+        )
     out: list[tuple[str, float, float, float]] = []
     state: dict = {}
     agent: Agent | None = None
@@ -82,22 +84,26 @@ def table(rows: list[tuple[str, float, float, float]]) -> list[str]:
         d = np.array([r[2] for r in sel])
         gone = np.array([abs(r[3]) for r in sel])
         short = gone < SHORT * abs(ahead)
-        lines.append(f"{action} (commands {abs(ahead):g} in): {len(sel)} drives, {int(short.sum())} cut short")
-        lines.append(f"  {'scene distance':>16} {'drives':>7} {'under 1.5 in':>13} {'cut short':>10} {'median in':>10}")
-        for lo, hi in zip(edges, edges[1:]):
+        lines.append(
+            f"{action} (commands {abs(ahead):g} in): {len(sel)} drives, {int(short.sum())} cut short"
+        )
+        lines.append(
+            f"  {'scene distance':>16} {'drives':>7} {'under 1.5 in':>13} {'cut short':>10} {'median in':>10}"
+        )
+        for lo, hi in pairwise(edges):
             m = (d >= lo) & (d < hi)
             if not m.any():
                 continue
             band = f"{lo:g}-{hi:g}" if hi < math.inf else f"{lo:g} and over"
-            lines.append(f"  {band:>16} {int(m.sum()):>7} {int((gone[m] < 1.5).sum()):>13} "
-                         f"{int(short[m].sum()):>10} {np.median(gone[m]):>10.2f}")
+            lines.append(
+                f"  {band:>16} {int(m.sum()):>7} {int((gone[m] < 1.5).sum()):>13} "
+                f"{int(short[m].sum()):>10} {np.median(gone[m]):>10.2f}"
+            )
     return lines
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("world", nargs="?", default=None, help="an arena script (default: the built-in water maze)")
-    ap.add_argument("--seeds", type=seed_list, default=[1, 2, 3, 4, 5, 6], help="seeds, comma-separated (default 1-6)")
+    ap = diagnostic_parser(__doc__, [1, 2, 3, 4, 5, 6])
     ap.add_argument("--trials", type=int, default=4, help="trials per run (default 4)")
     args = ap.parse_args(argv)
     rows = []

@@ -43,7 +43,7 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import load_world_or_exit, seed_list
+from benchmarks.common import diagnostic_parser, load_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.homing import HomingConfig
@@ -194,9 +194,7 @@ def report(runs: dict[str, dict[tuple[int, int], dict]], trials: int) -> list[st
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("world", nargs="?", default=None, help="an arena script (default: the built-in water maze)")
-    ap.add_argument("--seeds", type=seed_list, default=list(range(1, 11)), help="seeds, comma-separated (default 1-10)")
+    ap = diagnostic_parser(__doc__, list(range(1, 11)))
     ap.add_argument("--replicas", type=int, default=3, help="runs per seed and variant (default 3)")
     ap.add_argument("--variants", type=variants, default={"default": {}},
                     help='homing settings to compare, as JSON: {"name": {"field": value, ...}, ...}; '

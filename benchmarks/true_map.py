@@ -22,7 +22,6 @@ docs/agent.md quotes its figures for the built-in water maze (seeds 1-10).
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
 import sys
@@ -32,7 +31,7 @@ from pathlib import Path
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import in_frame, load_world_or_exit, seed_list
+from benchmarks.common import diagnostic_parser, in_frame, load_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -107,12 +106,8 @@ def late(result: dict) -> float:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument(
-        "world", nargs="?", default=None, help="an arena script (default: the built-in water maze)"
-    )
+    ap = diagnostic_parser(__doc__, [1])
     ap.add_argument("--trials", type=int, default=9, help="trials per run (default 9, as in E5)")
-    ap.add_argument("--seeds", type=seed_list, default=[1], help="seeds, comma-separated (default 1)")
     ap.add_argument(
         "--similar",
         type=float,
