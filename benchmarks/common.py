@@ -25,6 +25,15 @@ def load_world_or_exit(path: str | None) -> Any:
         sys.exit(2)
 
 
+def load_moving_world_or_exit(path: str | None, script: str, why: str) -> Any:
+    """``load_world_or_exit``, for a diagnostic that needs the world's commanded motions: a world
+    without them (a scripted one) stops the script, saying ``why`` it cannot run there."""
+    world = load_world_or_exit(path)
+    if getattr(world, "motions", None) is None:
+        sys.exit(f"{script}: world '{world.name}' offers no motions, so {why}")
+    return world
+
+
 def in_frame(pose, origin) -> tuple[float, float, float]:
     """A world pose (inches, degrees) in the agent's frame: the first start at the origin, heading 0."""
     ox, oy, oh = origin
@@ -50,6 +59,7 @@ def diagnostic_parser(doc: str, seeds: list[int]) -> argparse.ArgumentParser:
     the script's ``doc``."""
     ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     ap.add_argument("world", nargs="?", default=None, help="an arena script (default: the built-in water maze)")
-    shown = f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1)) else ",".join(map(str, seeds))
+    run = len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1))
+    shown = f"{seeds[0]}-{seeds[-1]}" if run else ",".join(map(str, seeds))
     ap.add_argument("--seeds", type=seed_list, default=seeds, help=f"seeds, comma-separated (default {shown})")
     return ap

@@ -28,7 +28,7 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import diagnostic_parser, load_world_or_exit
+from benchmarks.common import diagnostic_parser, load_moving_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -41,11 +41,7 @@ SHORT = 0.7  # a drive that went less than this share of its commanded length wa
 def measure(path: str | None, seed: int, trials: int) -> list[tuple[str, float, float, float]]:
     """(action, commanded length, scene distance, length travelled along the heading) of every
     drive in the first ``trials`` trials of one run."""
-    world = load_world_or_exit(path)
-    if getattr(world, "motions", None) is None:
-        sys.exit(
-            f"drives: world '{world.name}' offers no motions, so no drive has a commanded length"
-        )
+    world = load_moving_world_or_exit(path, "drives", "no drive has a commanded length")
     out: list[tuple[str, float, float, float]] = []
     state: dict = {}
     agent: Agent | None = None
@@ -57,8 +53,8 @@ def measure(path: str | None, seed: int, trials: int) -> list[tuple[str, float, 
             state["pose"], state["scene"] = world.pose, world.scene
         elif event["kind"] == "action":  # logged after the action, before the agent takes the view
             before, after = state["pose"], world.pose
-            ahead = world.motions.get(event["action"], (0.0, 0.0))[0]
-            if ahead and not world.motions[event["action"]][1]:
+            ahead, turn = world.motions.get(event["action"], (0.0, 0.0))
+            if ahead and not turn:
                 h = math.radians(before[2])
                 along = (after[0] - before[0]) * math.cos(h) + (after[1] - before[1]) * math.sin(h)
                 d = agent.planner.places.between(state["scene"], world.scene)

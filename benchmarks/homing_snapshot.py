@@ -43,7 +43,7 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import diagnostic_parser, load_world_or_exit
+from benchmarks.common import diagnostic_parser, load_moving_world_or_exit, load_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.homing import HomingConfig
@@ -77,9 +77,7 @@ def variants(text: str) -> dict[str, dict]:
 
 def learned(world_file: str | None, seed: int, learn: int) -> Agent:
     """The agent after ``learn`` trials with the default settings."""
-    world = load_world_or_exit(world_file)
-    if getattr(world, "motions", None) is None:
-        sys.exit(f"homing_snapshot: world '{world.name}' offers no motions, so the agent does not home")
+    world = load_moving_world_or_exit(world_file, "homing_snapshot", "the agent does not home")
     agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed))
     agent.run_trials(learn)
     return agent

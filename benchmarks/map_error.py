@@ -25,7 +25,7 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import in_frame, load_world_or_exit
+from benchmarks.common import in_frame, load_moving_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -48,9 +48,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = ap.parse_args(argv)
 
-    world = load_world_or_exit(args.world)
-    if getattr(world, "motions", None) is None:
-        sys.exit(f"map_error: world '{world.name}' offers no motions, so the agent keeps no map")
+    world = load_moving_world_or_exit(args.world, "map_error", "the agent keeps no map")
     truth: dict[int, tuple[float, float, float]] = {}
     skip: set[int] = set()  # a trial's first pose shares its step with the last trial's last one
     agent: Agent | None = None

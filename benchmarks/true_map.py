@@ -31,7 +31,12 @@ from pathlib import Path
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import diagnostic_parser, in_frame, load_world_or_exit
+from benchmarks.common import (
+    diagnostic_parser,
+    in_frame,
+    load_moving_world_or_exit,
+    load_world_or_exit,
+)
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -54,9 +59,7 @@ class TrueViewMap(ViewMap):
 def run(world_file: str | None, seed: int, trials: int, true_map: bool, similar: float | None = None) -> dict:
     """One run: actions and oracle per trial, the filter's median error per trial, the goal's error.
     ``similar``: the homing option of that name (None: the default)."""
-    world = load_world_or_exit(world_file)
-    if getattr(world, "motions", None) is None:
-        sys.exit(f"true_map: world '{world.name}' offers no motions, so the agent keeps no map")
+    world = load_moving_world_or_exit(world_file, "true_map", "the agent keeps no map")
     world.reset(seed=seed)  # the first start, the agent's origin (the agent resets the same way)
     origin = world.pose
     errors: dict[int, list[float]] = {}

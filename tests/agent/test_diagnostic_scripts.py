@@ -3,6 +3,7 @@ true_map.py, homing_snapshot.py and drives.py) run and measure what they say."""
 
 import importlib.util
 import math
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -70,8 +71,6 @@ def test_the_drive_measurement_follows_every_drive_along_the_robots_heading():
     """Seed 2's first trial (41 actions): one row per forward or backward action, and a drive
     whose view changed much went about its commanded length, forward ahead and backward behind
     (the robot spec: forward 6, backward 4; a heading or sign mistake would put them far off)."""
-    from collections import Counter
-
     rows = _load("drives").measure(None, 2, 1)
     world = load_world(None)
     events = []
