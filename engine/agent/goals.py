@@ -140,7 +140,7 @@ class GoalList:
         self.failed.add(name)
         if self.current == name:
             self.current = None
-        if self.goals and all(g.name in self.failed for g in self.goals):
+        if self.goals and all(g.name in self.tried for g in self.goals):
             out.append(self._conclude_moved(step))
         return out
 

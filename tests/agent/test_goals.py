@@ -62,6 +62,20 @@ def test_every_scene_tried_in_vain_means_the_goal_moved():
     assert gl.best().name == "g3"
 
 
+def test_scenes_given_up_and_failed_together_mean_the_goal_moved():
+    # SPEC M11: "when every listed scene has been tried without the goal signal, conclude
+    # the goal moved": a scene given up counts as tried, so the last one failing concludes it
+    gl = GoalList([Goal("a", SCENES["corner"].percepts, 5, 0), Goal("b", SCENES["wall"].percepts, 2, 0)])
+    assert gl.give_up("a", step=10) == [] and not gl.moved
+    events = gl.on_reached_without_goal("b", step=11)
+    assert [e.kind for e in events] == ["goal-failure", "goal-moved"]
+    assert gl.moved and gl.best() is None
+    # and the other way round: the last one given up after a failure
+    gl = GoalList([Goal("a", SCENES["corner"].percepts, 5, 0), Goal("b", SCENES["wall"].percepts, 2, 0)])
+    assert [e.kind for e in gl.on_reached_without_goal("a", step=10)] == ["goal-failure"]
+    assert [e.kind for e in gl.give_up("b", step=11)] == ["goal-moved"]
+
+
 def test_goal_scenes_are_kept_in_the_learners_model_and_saved():
     from engine import Learner
 
