@@ -1,7 +1,7 @@
 """What the agent's diagnostics share: loading the world a user names, and the agent's frame.
 
-Not a benchmark of its own; map_error.py, true_map.py, aliasing.py, homing_snapshot.py and
-drives.py import it.
+Not a benchmark of its own; map_error.py, true_map.py, aliasing.py, homing_snapshot.py,
+drives.py and arrivals.py import it.
 """
 
 from __future__ import annotations

@@ -370,6 +370,18 @@ class Homing:
         return out
 
     @property
+    def searching(self) -> bool:
+        """Homing got to the point it steers to (the remembered position, or the end of the
+        start's vector) without the signal and is going round the rings about it."""
+        return (self.homing_steps > 0 and not self.missed
+                and len(self._todo) < 1 + sum(self.config.ring_points))
+
+    @property
+    def by_vector(self) -> bool:
+        """Homing in this trial steers by the start's vector, on the commanded motion alone."""
+        return self._direct
+
+    @property
     def active(self) -> bool:
         if not self.config.enabled or self.missed:
             return False

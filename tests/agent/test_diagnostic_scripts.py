@@ -3,6 +3,7 @@ true_map.py, homing_snapshot.py and drives.py) run and measure what they say."""
 
 import importlib.util
 import math
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -20,6 +21,7 @@ BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 def _load(name):
     spec = importlib.util.spec_from_file_location(f"{name}_script", BENCHMARKS / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # a dataclass looks its module up there
     spec.loader.exec_module(mod)
     return mod
 
@@ -96,6 +98,34 @@ def test_the_drive_table_counts_each_drive_in_one_band():
                      "0.4": ["and", "over", "2", "0", "1", "4.45"]}
 
 
+def test_the_arrivals_are_where_homing_went_round_its_rings_off_the_platform():
+    """Seed 2's first 3 trials (41, 29 and 8 actions): an arrival is recorded only in a trial that
+    homed, at most once a trial, and off the platform (the signal was not on there: the robot's
+    disc, 2.5 inches, did not reach the 6-inch square, so its centre was over 5.5 inches away)."""
+    arrivals, homed = _load("arrivals").measure(None, 2, 3)
+    assert 1 <= len(arrivals) <= homed <= 2  # trials 2 and 3 home; trial 1 explores
+    assert len({a.trial for a in arrivals}) == len(arrivals)
+    for a in arrivals:
+        assert a.trial in (2, 3) and a.distance > 5.5
+        assert a.found != a.missed  # each of the three trials reached the platform
+
+
+def test_the_arrival_report_names_the_platforms_side_from_the_robots_heading():
+    arr = _load("arrivals")
+    rows = [arr.Arrival(1, 2, 8.0, 0.0, False, found=True), arr.Arrival(1, 3, 0.0, 6.0, False, found=True),
+            arr.Arrival(1, 5, -7.0, -7.0, True, missed=True), arr.Arrival(2, 2, 0.0, -12.0, False)]
+    assert [a.direction for a in rows] == ["ahead", "left", "behind-right", "right"]
+    lines = arr.report(rows, 6)
+    assert lines[0] == "6 trials homed; 4 arrived without the signal"
+    assert lines[1].startswith("  all: 4 arrivals, the platform's centre 8.9 in away")  # median of 6, 8, 9.90, 12
+    assert lines[1].endswith("found in the rings 2, missed 1")
+    assert lines[2].startswith("  by the map: 3 arrivals")
+    assert lines[3].startswith("  by a start's vector: 1 arrivals, the platform's centre 9.9 in away")
+    assert lines[4] == ("  direction from the heading: ahead 1, ahead-left 0, left 1, behind-left 0, "
+                        "behind 0, behind-right 1, right 1, ahead-right 0")
+    assert lines[5] == "  mean offset: 0.2 in ahead, -3.2 in to the left"
+
+
 def _map_errors_after_30_actions(true_map: bool) -> list[float]:
     """Each mapped pose against the world's pose at the step that recorded it (seed 2), logged
     as map_error does; the map labelled by true_map's TrueViewMap, or the agent's own."""
@@ -150,7 +180,7 @@ def test_the_true_map_diagnostic_runs_both_maps_and_reports_the_e5_figure(capsys
     assert "seed 2, the true map:" in out
 
 
-@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing", "homing_snapshot", "drives"])
+@pytest.mark.parametrize("script", ["true_map", "map_error", "aliasing", "homing_snapshot", "drives", "arrivals"])
 def test_the_diagnostics_refuse_a_world_file_that_does_not_load_with_its_place(script, tmp_path, capsys):
     bad = tmp_path / "bad.sbl"
     bad.write_text("world w: arena.\narena: size (48 48).\n")
