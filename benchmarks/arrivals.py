@@ -89,11 +89,7 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
             state["this"].found = event["reached"] and not state["this"].missed
 
     agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed), log=log)
-    agent.start()
-    for i in range(trials):
-        if i:
-            agent.next_trial()
-        agent.trials.append(agent.run_trial(None))
+    agent.run_trials(trials)
     return out, len(state["homed"])
 
 

@@ -62,11 +62,7 @@ def measure(path: str | None, seed: int, trials: int) -> list[tuple[str, float, 
             state["pose"], state["scene"] = after, world.scene
 
     agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed), log=log)
-    agent.start()
-    for i in range(trials):
-        if i:
-            agent.next_trial()
-        agent.trials.append(agent.run_trial(None))
+    agent.run_trials(trials)
     return out
 
 
