@@ -140,9 +140,13 @@ class GoalList:
         self.failed.add(name)
         if self.current == name:
             self.current = None
+        return out + self._moved_if_all_tried(step)
+
+    def _moved_if_all_tried(self, step: int) -> list[GoalEvent]:
+        """Every listed scene tried in vain, failed or given up, in any order: the goal moved."""
         if self.goals and all(g.name in self.tried for g in self.goals):
-            out.append(self._conclude_moved(step))
-        return out
+            return [self._conclude_moved(step)]
+        return []
 
     def _conclude_moved(self, step: int) -> GoalEvent:
         """Every listed scene was tried in vain: the goal moved.
@@ -161,9 +165,7 @@ class GoalList:
         self.tried.add(name)
         if self.current == name:
             self.current = None
-        if self.goals and all(g.name in self.tried for g in self.goals):
-            return [self._conclude_moved(step)]
-        return []
+        return self._moved_if_all_tried(step)
 
     def best(self) -> Goal | None:
         """The untried goal scene with the best success ratio (ties: more successes, then name).
