@@ -1,5 +1,5 @@
 """The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py,
-true_map.py, homing_snapshot.py and drives.py) run and measure what they say."""
+true_map.py, homing_snapshot.py, drives.py and arrivals.py) run and measure what they say."""
 
 import importlib.util
 import math
