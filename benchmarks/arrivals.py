@@ -10,6 +10,13 @@ robot's heading, and how the trial went on: found in the rings, or a miss. The
 distance is what the rings must cover; the direction says whether the error has
 a side that a search could take first.
 
+By trial it also prints two errors in the agent's frame (the first start at the
+origin, heading 0; the platform's centre put in it by the world's first start
+pose): the remembered goal's distance from the platform's centre when the trial
+begins, and, at an arrival by the map, the distance between the agent's pose
+estimate and the robot's true pose. A small pose error beside a large goal error
+says the filter knew where the robot was and the goal was wrong.
+
     python benchmarks/arrivals.py [WORLD] [--seeds 1,2,...] [--trials N]
 
 docs/agent.md quotes its figures for the built-in water maze (seeds 1-20, 9 trials).
@@ -27,7 +34,7 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import diagnostic_parser, load_moving_world_or_exit
+from benchmarks.common import diagnostic_parser, in_frame, load_moving_world_or_exit
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for
@@ -48,6 +55,9 @@ class Arrival:
     by_vector: bool
     found: bool = False
     missed: bool = False
+    #: inches between the agent's pose estimate and the true pose (None: homing steered by a
+    #: start's vector, on the commanded motion alone)
+    pose_error: float | None = None
 
     @property
     def distance(self) -> float:
@@ -59,19 +69,28 @@ class Arrival:
         return DIRECTIONS[int(((a + 22.5) % 360) // 45)]
 
 
-def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], int]:
-    """The arrivals without the signal in one run of ``trials`` trials, and how many trials homed."""
+def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], int, dict[int, float]]:
+    """The arrivals without the signal in one run of ``trials`` trials, how many trials homed, and
+    for each trial that began with a remembered goal, its distance from the platform's centre in
+    the agent's frame (inches)."""
     world = load_moving_world_or_exit(path, "arrivals", "the agent does not home there")
     out: list[Arrival] = []
-    state: dict = {"homed": set()}
+    goal_errors: dict[int, float] = {}
+    state: dict = {"homed": set(), "origin": None}
     agent: Agent | None = None
 
     def log(event: dict) -> None:
         if agent is None or agent.homing is None:
             return
         h, kind, trial = agent.homing, event["kind"], event["trial"]
-        if kind == "trial-start":
-            state["pose"], state["this"] = world.pose, None
+        if kind == "trial-start":  # the world is at the trial's start, and homing has begun it
+            state["pose"], state["this"], state["estimate"] = world.pose, None, (h.x, h.y)
+            if state["origin"] is None:
+                state["origin"] = world.pose
+            cx, cy = world.platform.centre
+            state["centre"] = in_frame((cx, cy, 0.0), state["origin"])[:2]
+            if h.goal is not None:
+                goal_errors[trial] = math.dist(h.goal, state["centre"])
         elif kind == "action":  # logged after the action: the pose before it is the arrival's
             if event["via"] == "home":
                 state["homed"].add(trial)
@@ -81,8 +100,11 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
                 c, s = math.cos(math.radians(heading)), math.sin(math.radians(heading))
                 dx, dy = cx - x, cy - y
                 state["this"] = Arrival(seed, trial, dx * c + dy * s, -dx * s + dy * c, h.by_vector)
+                if not h.by_vector:
+                    true = in_frame(state["pose"], state["origin"])[:2]
+                    state["this"].pose_error = math.dist(state["estimate"], true)
                 out.append(state["this"])
-            state["pose"] = world.pose
+            state["pose"], state["estimate"] = world.pose, (h.x, h.y)
         elif kind == "goal-home-missed" and state["this"] is not None:
             state["this"].missed = True
         elif kind == "trial-end" and state["this"] is not None:
@@ -90,7 +112,25 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
 
     agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed), log=log)
     agent.run_trials(trials)
-    return out, len(state["homed"])
+    return out, len(state["homed"]), goal_errors
+
+
+def by_trial(arrivals: list[Arrival], goal_errors: list[dict[int, float]]) -> list[str]:
+    """Per trial (over the runs): the median distance of the platform's centre at an arrival, the
+    median goal error in the frame at the trial's start, and the median pose error at an arrival
+    by the map."""
+    trials = sorted({t for g in goal_errors for t in g} | {a.trial for a in arrivals})
+    lines = ["  by trial (medians, inches): arrivals, platform's centre; goal off in the frame; "
+             "pose estimate off at an arrival by the map"]
+    for t in trials:
+        here = [a for a in arrivals if a.trial == t]
+        goals = [g[t] for g in goal_errors if t in g]
+        poses = [a.pose_error for a in here if a.pose_error is not None]
+        centre = f"{np.median([a.distance for a in here]):.1f}" if here else "-"
+        goal = f"{np.median(goals):.1f} ({len(goals)} runs)" if goals else "-"
+        pose = f"{np.median(poses):.1f} ({len(poses)})" if poses else "-"
+        lines.append(f"    trial {t}: {len(here)} arrivals, {centre}; goal {goal}; pose {pose}")
+    return lines
 
 
 def report(arrivals: list[Arrival], homed: int) -> list[str]:
@@ -123,13 +163,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--trials", type=int, default=9, help="trials per run (default 9: E5)")
     args = ap.parse_args(argv)
     arrivals: list[Arrival] = []
+    goal_errors: list[dict[int, float]] = []
     homed = 0
     for seed in args.seeds:
-        got, n = measure(args.world, seed, args.trials)
+        got, n, goals = measure(args.world, seed, args.trials)
         arrivals += got
         homed += n
+        goal_errors.append(goals)
     print(f"seeds {','.join(map(str, args.seeds))}, {args.trials} trials each")
-    print("\n".join(report(arrivals, homed)))
+    print("\n".join(report(arrivals, homed) + by_trial(arrivals, goal_errors)))
 
 
 if __name__ == "__main__":

@@ -102,12 +102,29 @@ def test_the_arrivals_are_where_homing_went_round_its_rings_off_the_platform():
     """Seed 2's first 3 trials (41, 29 and 8 actions): an arrival is recorded only in a trial that
     homed, at most once a trial, and off the platform (the signal was not on there: the robot's
     disc, 2.5 inches, did not reach the 6-inch square, so its centre was over 5.5 inches away)."""
-    arrivals, homed = _load("arrivals").measure(None, 2, 3)
+    arrivals, homed, goals = _load("arrivals").measure(None, 2, 3)
     assert 1 <= len(arrivals) <= homed <= 2  # trials 2 and 3 home; trial 1 explores
     assert len({a.trial for a in arrivals}) == len(arrivals)
     for a in arrivals:
         assert a.trial in (2, 3) and a.distance > 5.5
         assert a.found != a.missed  # each of the three trials reached the platform
+    # trial 1 begins without a goal; trials 2 and 3 with the one learned where the signal came, when
+    # the robot covered the platform. Over these short trials the motors follow the commanded
+    # motions to within inches, so a frame turned or shifted the wrong way (the platform's centre
+    # put in it wrongly) would show as an error of half a wall's length or more
+    assert sorted(goals) == [2, 3] and all(0.0 <= e < 24.0 for e in goals.values())
+    assert all(a.pose_error is None if a.by_vector else 0.0 <= a.pose_error < 24.0 for a in arrivals)
+
+
+def test_the_arrivals_by_trial_are_medians_over_the_runs():
+    arr = _load("arrivals")
+    rows = [arr.Arrival(1, 2, 8.0, 0.0, False, found=True, pose_error=1.0),
+            arr.Arrival(2, 2, 0.0, 12.0, False, found=True, pose_error=3.0),
+            arr.Arrival(1, 3, 6.0, 0.0, True, found=True)]
+    lines = arr.by_trial(rows, [{2: 20.0, 3: 19.0}, {2: 10.0}])
+    assert lines[1] == "    trial 2: 2 arrivals, 10.0; goal 15.0 (2 runs); pose 2.0 (2)"
+    assert lines[2] == "    trial 3: 1 arrivals, 6.0; goal 19.0 (1 runs); pose -"
+    assert len(lines) == 3
 
 
 def test_the_arrival_report_names_the_platforms_side_from_the_robots_heading():
