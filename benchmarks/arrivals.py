@@ -87,10 +87,9 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
             state["pose"], state["this"], state["estimate"] = world.pose, None, (h.x, h.y)
             if state["origin"] is None:
                 state["origin"] = world.pose
-            cx, cy = world.platform.centre
-            state["centre"] = in_frame((cx, cy, 0.0), state["origin"])[:2]
-            if h.goal is not None:
-                goal_errors[trial] = math.dist(h.goal, state["centre"])
+            if h.goal is not None and world.platform is not None:  # a world may have no platform
+                cx, cy = world.platform.centre
+                goal_errors[trial] = math.dist(h.goal, in_frame((cx, cy, 0.0), state["origin"])[:2])
         elif kind == "action":  # logged after the action: the pose before it is the arrival's
             if event["via"] == "home":
                 state["homed"].add(trial)
