@@ -84,13 +84,14 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
             return
         h, kind, trial = agent.homing, event["kind"], event["trial"]
         if kind == "trial-start":  # the world is at the trial's start, and homing has begun it
-            state["pose"], state["this"], state["estimate"] = world.pose, None, (h.x, h.y)
+            state["pose"], state["this"] = world.pose, None
             if state["origin"] is None:
                 state["origin"] = world.pose
             if h.goal is not None and world.platform is not None:  # a world may have no platform
                 cx, cy = world.platform.centre
                 goal_errors[trial] = math.dist(h.goal, in_frame((cx, cy, 0.0), state["origin"])[:2])
-        elif kind == "action":  # logged after the action: the pose before it is the arrival's
+        elif kind == "action":  # logged after the action: the pose before it is the arrival's;
+            # homing has not taken the action in yet, so its estimate is still the arrival's
             if event["via"] == "home":
                 state["homed"].add(trial)
             if event["via"] == "home" and h.searching and state["this"] is None:
@@ -101,9 +102,9 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
                 state["this"] = Arrival(seed, trial, dx * c + dy * s, -dx * s + dy * c, h.by_vector)
                 if not h.by_vector:
                     true = in_frame(state["pose"], state["origin"])[:2]
-                    state["this"].pose_error = math.dist(state["estimate"], true)
+                    state["this"].pose_error = math.dist((h.x, h.y), true)
                 out.append(state["this"])
-            state["pose"], state["estimate"] = world.pose, (h.x, h.y)
+            state["pose"] = world.pose
         elif kind == "goal-home-missed" and state["this"] is not None:
             state["this"].missed = True
         elif kind == "trial-end" and state["this"] is not None:
