@@ -93,6 +93,15 @@ class HomingConfig:
     is too far off; the start stays unknown and the next trial from it begins lost;
     0: always). docs/agent.md has what they do: together they take the arena's E5
     from a median of 3.9 times the oracle to 3.4 over 30 seeds, and make E6 worse.
+
+    Two more, off by default, serve the hidden goal after it moved (engine/agent/life.py):
+    ``tried_by_homing``, the goal scenes met on the signal within the rings of the
+    remembered goal count as tried when homing went round it in vain in a trial begun at
+    a known start; ``sweep``, the actions a trial may spend sweeping the box lane by lane
+    (engine/agent/sweep.py) once the goal is concluded moved, before the place search
+    (0: never; 150 is what was measured). docs/agent.md has what they do together: E6's
+    new place found sooner than trial 1 after 31 of 48 moves instead of 20, and E5's
+    trials 5-9 a tenth longer.
     """
 
     enabled: bool = True
@@ -115,6 +124,8 @@ class HomingConfig:
     drift: float = 0.0
     anchor_start: bool = False
     start_within: int = 0
+    sweep: int = 0
+    tried_by_homing: bool = False
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 
 
@@ -173,6 +184,12 @@ class Homing:
     _late_signal: bool = False
     #: homing went to the remembered place and round its rings without the signal, this trial
     _searched_in_vain: bool = False
+    #: the last action was a drive the blocked test caught
+    last_blocked: bool = False
+    #: the filter's spread (inches) after the last action
+    filter_spread: float = math.inf
+    #: this trial began at a start whose pose was known (the filter began there, not lost)
+    _began_known: bool = False
 
     def __post_init__(self) -> None:
         self.view_map.keep = self.config.localise.records
@@ -197,6 +214,7 @@ class Homing:
             self.start = StartMemory(scene, (0.0, 0.0, 0.0) if not self.starts else None)
             self.starts.append(self.start)
         self._direct = self.config.direct > 0 and self.start.vector is not None
+        self._began_known = self.start.pose is not None
         if self.start.pose is not None:
             self.filter.at(self.start.pose)
         else:
@@ -266,6 +284,7 @@ class Homing:
         ahead, turn = self.motions.get(action, (0.0, 0.0))
         f = self.filter
         f.move(ahead, turn, blocked)
+        self.last_blocked = bool(ahead) and blocked
         ox, oy, oh = self._odometry
         oh = oh + math.radians(turn)
         if ahead and not blocked:
@@ -322,6 +341,7 @@ class Homing:
         """The filter's mean becomes the agent's pose; a sure one enters the map."""
         x, y, h, spread, heading_spread = self.filter.estimate()
         self.x, self.y, self.heading = x, y, h
+        self.filter_spread = spread
         c = self.config
         if self.homing_steps and not self.missed:
             self.sure = spread <= c.keep and heading_spread <= c.keep_heading
@@ -375,6 +395,16 @@ class Homing:
         start's vector) without the signal and is going round the rings about it."""
         return (self.homing_steps > 0 and not self.missed
                 and len(self._todo) < 1 + sum(self.config.ring_points))
+
+    @property
+    def searched_in_vain(self) -> bool:
+        """Homing went to the remembered place and round its rings without the signal, this trial."""
+        return self._searched_in_vain
+
+    @property
+    def began_known(self) -> bool:
+        """This trial began at a start whose pose was known, so the filter began there, not lost."""
+        return self._began_known
 
     @property
     def by_vector(self) -> bool:

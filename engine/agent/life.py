@@ -30,6 +30,7 @@ from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity
 from .homing import Homing, HomingConfig
 from .planner import PlanConfig, Planner
+from .sweep import Sweep
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations, IR readings
 ARENA_TOLERANCES = {"size": 400, "x": 4, "y": 4, "value": 6}
@@ -143,10 +144,14 @@ class Agent:
         self._burst = 0
         #: the places where each goal scene was met with the goal signal on
         self.goal_places: dict[str, set[int]] = {}
+        #: where, in the homing frame, each goal scene was met with the goal signal on
+        self.goal_poses: dict[str, list[tuple[float, float]]] = {}
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
+        #: the sweep after the goal was concluded moved (HomingConfig.sweep), this trial
+        self._sweep: Sweep | None = None
         self._place: int | None = None
-        #: how the last action was chosen: home, places, rules, search, explore or given
+        #: how the last action was chosen: home, places, rules, sweep, search, explore or given
         self.via = "explore"
         motions = getattr(world, "motions", None)
         #: path integration, in a world that says what its actions command (None: not offered)
@@ -207,9 +212,29 @@ class Agent:
         self._begin_homing()
         return self.scene
 
+    def _tried_by_homing(self) -> None:
+        """Homing went round the remembered goal in vain: the goal scenes met on the signal
+        there (within the rings) have been tried where they were met, and count as tried."""
+        h = self.homing
+        if h is None or h.goal is None or not h.searched_in_vain or not h.began_known:
+            return
+        reach = h.config.arrive + max(h.config.rings, default=0.0)
+        for g in list(self.goals.goals):
+            if g.name in self.goals.tried or self.goals.moved:
+                continue
+            if any(math.dist(p, h.goal) <= reach for p in self.goal_poses.get(g.name, ())):
+                for ev in self.goals.give_up(g.name, self.world.step):
+                    self._goal_event(ev)
+
+    def _new_sweep(self) -> None:
+        self._sweep = (Sweep(self.homing.motions) if self.homing is not None and self.config.homing.sweep
+                       else None)
+
     def _begin_homing(self) -> None:
         if self.homing is None or self.scene is None:
             return
+        if self.goals.moved:
+            self._new_sweep()
         h = self.homing
         h.motions = self.world.motions
         start = h.begin_trial(self.scene, self.planner.places.place_of(self.scene, create=False))
@@ -242,10 +267,19 @@ class Agent:
             step, missed = self.homing.choose(lambda a: a in actions and self.advice_factor(scene, a) > 0)
             if missed is not None:
                 self.emit({"kind": "goal-home-missed", "goal": None, "detail": missed})
+                if self.config.homing.tried_by_homing:
+                    self._tried_by_homing()
             if step is not None:
                 self.via = "home"
                 return step, True, None
         if not explore_only and self.goals.moved:
+            sw = self._sweep
+            if sw is not None and self.homing is not None and sw.actions < self.config.homing.sweep:
+                step = sw.next(self.homing.last_blocked,
+                               lambda a: a in actions and self.advice_factor(scene, a) > 0)
+                if step is not None:
+                    self.via = "sweep"
+                    return step, True, None
             step = self._search(scene, actions)
             if step is not None:
                 self.via = "search"
@@ -344,6 +378,7 @@ class Agent:
     def _goal_event(self, ev: GoalEvent) -> None:
         if ev.kind == "goal-moved":
             self._searched = set()
+            self._new_sweep()
         self.emit({**ev.to_dict(), "kind": ev.kind})
 
     # ---- the cycle
@@ -388,6 +423,11 @@ class Agent:
             self._goal_event(ev)
             if ev.goal is not None and place is not None:
                 self.goal_places.setdefault(ev.goal, set()).add(place)
+            h = self.homing
+            if ev.goal is not None and h is not None and h.filter_spread <= h.config.mapped:
+                poses = self.goal_poses.setdefault(ev.goal, [])
+                poses.append((h.x, h.y))
+                del poses[:-h.config.localise.records]  # the latest, as the map keeps them
             self._reset_tracking()
         elif (target is not None and planned and not self.goal_places.get(target)
               and (g := self.goals.get(target)) is not None and self.goals.similar(after, g)):

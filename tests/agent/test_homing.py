@@ -312,3 +312,42 @@ def _event(text: str):
     from worlds.events import command
 
     return command(text)
+
+
+def _agent_at_a_goal_searched_in_vain(began_known: bool = True) -> Agent:
+    """An arena agent whose homing went round the remembered goal (0, 0) without the signal,
+    with two goal scenes: g1 met there, g2 met 30 inches away."""
+    from sbl_lang.terms import Goal
+
+    config = AgentConfig(seed=1)
+    config.homing = HomingConfig(tried_by_homing=True, sweep=150)
+    agent = Agent(load_world(None), config=config)
+    agent.start()
+    scene = agent.scene
+    agent.goals.goals[:] = [Goal("g1", scene.percepts, 3, 0), Goal("g2", scene.percepts, 1, 0)]
+    agent.goal_poses = {"g1": [(1.0, -1.0)], "g2": [(30.0, 30.0)]}
+    h = agent.homing
+    h.goal, h.goal_variance = (0.0, 0.0), 4.0
+    h._searched_in_vain, h._began_known, h.missed = True, began_known, True
+    return agent
+
+
+def test_goal_scenes_met_where_homing_searched_in_vain_count_as_tried():
+    agent = _agent_at_a_goal_searched_in_vain()
+    agent._tried_by_homing()
+    assert agent.goals.tried == {"g1"} and not agent.goals.moved
+    # once the scene met far away is tried as well, every scene is: the goal moved, and the
+    # agent sweeps the box for it
+    agent.goal_poses["g2"] = [(5.0, 5.0)]
+    agent._tried_by_homing()
+    assert agent.goals.moved
+    action, planned, _ = agent.choose()
+    assert planned and agent.via == "sweep" and action == "forward"
+
+
+def test_a_trial_begun_lost_does_not_count_goal_scenes_tried_by_homing():
+    """From a start whose pose was not known the filter began lost, so being at the remembered
+    goal is not to be trusted: the scenes must be tried by reaching them."""
+    agent = _agent_at_a_goal_searched_in_vain(began_known=False)
+    agent._tried_by_homing()
+    assert not agent.goals.tried and not agent.goals.moved
