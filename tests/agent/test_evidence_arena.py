@@ -7,12 +7,17 @@ in the arena (docs/agent.md, "The arena", gives every figure); these tests
 state only the parts of the claim that do hold, so that a change that breaks
 them shows: trial 1 finds the platform by exploration alone, the agent records
 goal scenes there and plans (homes) towards the goal afterwards, it reaches the
-platform in most trials, and trials 5-9 take fewer actions than trial 1.
+platform in most trials, and trials 5-9 take fewer actions than trial 1. For E6
+(the platform moved) with the sweep, the first move is concluded and the new place found.
 """
 
 from __future__ import annotations
 
 import pytest
+
+from engine.agent import Agent, AgentConfig
+from engine.agent.homing import HomingConfig
+from worlds import load_world
 
 from .protocols import trials
 
@@ -34,3 +39,24 @@ def test_e5_in_the_arena_trial_1_explores_then_goal_scenes_are_tracked(seed):
     assert any(r["kind"] == "action" and r["via"] == "home" for r in run.log)
     late = run.trials[4:9]
     assert sum(t.actions for t in late) / len(late) < first.actions, run.actions
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_e6_with_the_sweep_the_first_move_is_concluded_and_the_new_place_found(seed):
+    """E6 (the platform moved at trial 4) with the two options off by default
+    (``HomingConfig(tried_by_homing=True, sweep=150)``): homing goes round the old place
+    in vain, the goal scenes met there count as tried, the agent concludes the platform
+    moved within the trial, sweeps the box and reaches the new place. (Whether that is in
+    fewer actions than trial 1 depends on trial 1: docs/agent.md gives 31 of 48 moves.)"""
+    log: list[dict] = []
+    config = AgentConfig(seed=seed)
+    config.homing = HomingConfig(tried_by_homing=True, sweep=150)
+    agent = Agent(load_world("examples/worlds/water_maze_moved.sbl"), config=config, log=log.append)
+    agent.run_trials(4)
+    fourth = [r for r in log if r.get("trial") == 4]
+    kinds = [r["kind"] for r in fourth]
+    assert "goal-home-missed" in kinds and "goal-moved" in kinds, kinds
+    assert kinds.index("goal-home-missed") < kinds.index("goal-moved")
+    after = fourth[kinds.index("goal-moved"):]
+    assert any(r["kind"] == "action" and r["via"] == "sweep" for r in after)
+    assert agent.trials[3].reached, [t.actions for t in agent.trials]
