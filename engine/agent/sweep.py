@@ -1,7 +1,7 @@
 """Searching a box for a goal that moved: lanes from wall to wall, on the commanded motion.
 
 When every goal scene has been tried in vain the goal has moved, and the agent
-must search (SPEC M11, paper §4.6: "explore"). Wandering finds it about as
+explores to find it again (SPEC M11, paper §4.6). Wandering finds it about as
 slowly as the first trial did. A world that offers its actions' nominal motions
 (the efference copy homing uses) lets the agent sweep instead, as a robot
 cleaner does: drive ahead until a drive is blocked (the view did not change),
