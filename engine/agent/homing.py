@@ -453,12 +453,12 @@ class Homing:
         ok = {a: m for a, m in self.motions.items() if allowed(a)}
         turns = [abs(m[1]) for m in ok.values() if m[1] and not m[0]]
         half = (min(turns) if turns else 30.0) / 2 + 1.0
-        drives = [(m[0], a) for a, m in ok.items() if m[0] > 0 and not m[1]]
-        if abs(error) <= half and drives:
-            return max(drives)[1]
+        drive = longest_drive(self.motions, allowed)
+        if abs(error) <= half and drive is not None:
+            return drive
         options = [(abs(error - m[1]), a) for a, m in ok.items() if m[1] and not m[0]]
         if not options:
-            return max(drives)[1] if drives else None
+            return drive
         return min(options)[1]
 
     def _miss(self, why: str) -> str:
@@ -468,6 +468,12 @@ class Homing:
             self.start.vector = None
             why += " (by the way from this start)"
         return why
+
+
+def longest_drive(motions: Mapping[str, tuple[float, float]], allowed: Callable[[str], bool]) -> str | None:
+    """The allowed action that drives ahead farthest without turning (None: there is none)."""
+    drives = [(m[0], a) for a, m in motions.items() if m[0] > 0 and not m[1] and allowed(a)]
+    return max(drives)[1] if drives else None
 
 
 def _wrap(a: float) -> float:

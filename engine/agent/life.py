@@ -263,8 +263,9 @@ class Agent:
         assert scene is not None
         actions = self.world.actions
         self.via = "explore"
+        allowed = lambda a: a in actions and self.advice_factor(scene, a) > 0  # noqa: E731
         if not explore_only and self.homing is not None:
-            step, missed = self.homing.choose(lambda a: a in actions and self.advice_factor(scene, a) > 0)
+            step, missed = self.homing.choose(allowed)
             if missed is not None:
                 self.emit({"kind": "goal-home-missed", "goal": None, "detail": missed})
                 if self.config.homing.tried_by_homing:
@@ -275,8 +276,7 @@ class Agent:
         if not explore_only and self.goals.moved:
             sw = self._sweep
             if sw is not None and self.homing is not None and sw.actions < self.config.homing.sweep:
-                step = sw.next(self.homing.last_blocked,
-                               lambda a: a in actions and self.advice_factor(scene, a) > 0)
+                step = sw.next(self.homing.last_blocked, allowed)
                 if step is not None:
                     self.via = "sweep"
                     return step, True, None

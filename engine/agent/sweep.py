@@ -17,6 +17,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+from .homing import longest_drive
+
 
 @dataclass
 class Sweep:
@@ -34,10 +36,6 @@ class Sweep:
     actions: int = 0
     _flip: bool = True
     _last: str | None = field(default=None, repr=False)
-
-    def _drive(self, allowed: Callable[[str], bool]) -> str | None:
-        drives = [(m[0], a) for a, m in self.motions.items() if m[0] > 0 and not m[1] and allowed(a)]
-        return max(drives)[1] if drives else None
 
     def _turn(self, side: int, allowed: Callable[[str], bool]) -> tuple[str, float] | None:
         turns = [(abs(m[1]), a, m[1]) for a, m in self.motions.items()
@@ -59,38 +57,29 @@ class Sweep:
                 self.phase, self.turned, self.drives = "turn2", 0.0, 0
             elif self.drives >= self.shift:
                 self.phase, self.turned, self.drives = "turn2", 0.0, 0
-        action: str | None
         if self.phase in ("turn1", "turn2"):
             step = self._turn(self.side, allowed)
             if step is None:
                 return None
             action, t = step
-            if abs(self.turned + t) > 90.0 + abs(t) / 2:  # a quarter circle done
-                if self.phase == "turn1":
-                    self.phase = "shift"
-                else:
-                    self.phase = "lane"
-                    if self._flip:
-                        self.side = -self.side
-                    self._flip = True
-                self.turned = 0.0
-                return self._after_turn(allowed)
-            self.turned += t
-        else:
-            action = self._drive(allowed)
-            if action is None:
-                return None
-            self.drives += 1
-        self._last = action
-        self.actions += 1
-        return action
-
-    def _after_turn(self, allowed: Callable[[str], bool]) -> str | None:
-        """A quarter circle is done: the first drive of the shift or of the lane."""
-        action = self._drive(allowed)
-        if action is None:
+            if abs(self.turned + t) <= 90.0 + abs(t) / 2:
+                self.turned += t
+                self._last = action
+                self.actions += 1
+                return action
+            # a quarter circle done: the first drive of the shift or of the lane
+            if self.phase == "turn1":
+                self.phase = "shift"
+            else:
+                self.phase = "lane"
+                if self._flip:
+                    self.side = -self.side
+                self._flip = True
+            self.turned = 0.0
+        drive = longest_drive(self.motions, allowed)
+        if drive is None:
             return None
-        self.drives = 1
-        self._last = action
+        self.drives += 1
+        self._last = drive
         self.actions += 1
-        return action
+        return drive
