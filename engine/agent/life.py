@@ -220,7 +220,9 @@ class Agent:
             return
         reach = h.config.arrive + max(h.config.rings, default=0.0)
         for g in list(self.goals.goals):
-            if g.name in self.goals.tried or self.goals.moved:
+            if self.goals.moved:  # the last scene counted concluded it
+                break
+            if g.name in self.goals.tried:
                 continue
             if any(math.dist(p, h.goal) <= reach for p in self.goal_poses.get(g.name, ())):
                 for ev in self.goals.give_up(g.name, self.world.step):

@@ -37,9 +37,10 @@ class Sweep:
     _flip: bool = True
     _last: str | None = field(default=None, repr=False)
 
-    def _turn(self, side: int, allowed: Callable[[str], bool]) -> tuple[str, float] | None:
+    def _turn(self, allowed: Callable[[str], bool]) -> tuple[str, float] | None:
+        """The smallest allowed turn towards ``side``, and its angle."""
         turns = [(abs(m[1]), a, m[1]) for a, m in self.motions.items()
-                 if not m[0] and m[1] * side > 0 and allowed(a)]
+                 if not m[0] and m[1] * self.side > 0 and allowed(a)]
         if not turns:
             return None
         _, a, t = min(turns)
@@ -51,14 +52,12 @@ class Sweep:
         last_was_drive = self._last is not None and self.motions.get(self._last, (0.0, 0.0))[0] > 0
         if self.phase == "lane" and last_was_drive and (blocked or self.drives >= self.lane):
             self.phase, self.turned, self.drives = "turn1", 0.0, 0
-        elif self.phase == "shift" and last_was_drive:
+        elif self.phase == "shift" and last_was_drive and (blocked or self.drives >= self.shift):
             if blocked:  # the far wall: stack the lanes the other way from now on
                 self._flip = False
-                self.phase, self.turned, self.drives = "turn2", 0.0, 0
-            elif self.drives >= self.shift:
-                self.phase, self.turned, self.drives = "turn2", 0.0, 0
+            self.phase, self.turned, self.drives = "turn2", 0.0, 0
         if self.phase in ("turn1", "turn2"):
-            step = self._turn(self.side, allowed)
+            step = self._turn(allowed)
             if step is None:
                 return None
             action, t = step
