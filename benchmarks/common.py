@@ -1,16 +1,20 @@
-"""What the agent's diagnostics share: loading the world a user names, and the agent's frame.
+"""What the agent's diagnostics share: loading the world a user names, the agent's frame, seeds and
+homing settings from the command line.
 
 Not a benchmark of its own; map_error.py, true_map.py, aliasing.py, homing_snapshot.py,
-drives.py and arrivals.py import it.
+drives.py, arrivals.py and water_maze.py import it.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
+from dataclasses import fields
 from typing import Any
 
+from engine.agent.homing import HomingConfig
 from sbl_lang.errors import SblError
 from worlds import load_world
 
@@ -43,11 +47,20 @@ def in_frame(pose, origin) -> tuple[float, float, float]:
 
 
 def seed_list(text: str) -> list[int]:
-    """``--seeds``: whole numbers separated by commas (argparse reports a bad one)."""
-    try:
-        seeds = [int(s) for s in text.split(",") if s.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"seeds must be whole numbers separated by commas, not '{text}'")
+    """``--seeds``: whole numbers or ranges (``1-30``) separated by commas, in the order given
+    (argparse reports a bad one)."""
+    seeds: list[int] = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        lo, dash, hi = part.partition("-")
+        try:
+            seeds.extend(range(int(lo), int(hi) + 1) if dash else [int(part)])
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"seeds must be whole numbers or ranges such as 1-30, separated by commas, not '{part}'")
+        if dash and int(hi) < int(lo):
+            raise argparse.ArgumentTypeError(f"the range '{part}' is empty: its end is below its start")
     if not seeds:
         raise argparse.ArgumentTypeError("give at least one seed")
     return seeds
@@ -63,3 +76,28 @@ def diagnostic_parser(doc: str, seeds: list[int]) -> argparse.ArgumentParser:
     shown = f"{seeds[0]}-{seeds[-1]}" if run else ",".join(map(str, seeds))
     ap.add_argument("--seeds", type=seed_list, default=seeds, help=f"seeds, comma-separated (default {shown})")
     return ap
+
+
+TUPLES = {"rings", "ring_points"}
+
+
+def variants(text: str) -> dict[str, dict]:
+    """Variants from JSON: an object of names, each an object of HomingConfig fields."""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"--variants is not JSON: {e.msg} at line {e.lineno} column {e.colno}")
+    if not isinstance(data, dict) or not data or not all(isinstance(v, dict) for v in data.values()):
+        raise argparse.ArgumentTypeError('--variants must be an object of named settings, e.g. {"default": {}}')
+    known = {f.name for f in fields(HomingConfig)} - {"localise"}
+    for name, settings in data.items():
+        unknown = sorted(set(settings) - known)
+        if unknown:
+            raise argparse.ArgumentTypeError(
+                f"variant '{name}': no homing setting named {', '.join(unknown)} "
+                f"(the settings: {', '.join(sorted(known))})")
+        for key in TUPLES & set(settings):
+            if not isinstance(settings[key], list):
+                raise argparse.ArgumentTypeError(f"variant '{name}': {key} must be a list, not {settings[key]!r}")
+            settings[key] = tuple(settings[key])
+    return data

@@ -35,7 +35,7 @@ import os
 import statistics
 import sys
 from collections import Counter
-from dataclasses import fields, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,36 +43,12 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import diagnostic_parser, load_moving_world_or_exit, load_world_or_exit
+from benchmarks.common import diagnostic_parser, load_moving_world_or_exit, load_world_or_exit, variants
 from engine import Learner
 from engine.agent import Agent, AgentConfig
-from engine.agent.homing import HomingConfig
 from engine.agent.life import learner_config_for
 
 PHASES = ("lost", "approach", "rings", "after a miss", "rest")
-TUPLES = {"rings", "ring_points"}
-
-
-def variants(text: str) -> dict[str, dict]:
-    """Variants from JSON: an object of names, each an object of HomingConfig fields."""
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise argparse.ArgumentTypeError(f"--variants is not JSON: {e.msg} at line {e.lineno} column {e.colno}")
-    if not isinstance(data, dict) or not data or not all(isinstance(v, dict) for v in data.values()):
-        raise argparse.ArgumentTypeError('--variants must be an object of named settings, e.g. {"default": {}}')
-    known = {f.name for f in fields(HomingConfig)} - {"localise"}
-    for name, settings in data.items():
-        unknown = sorted(set(settings) - known)
-        if unknown:
-            raise argparse.ArgumentTypeError(
-                f"variant '{name}': no homing setting named {', '.join(unknown)} "
-                f"(the settings: {', '.join(sorted(known))})")
-        for key in TUPLES & set(settings):
-            if not isinstance(settings[key], list):
-                raise argparse.ArgumentTypeError(f"variant '{name}': {key} must be a list, not {settings[key]!r}")
-            settings[key] = tuple(settings[key])
-    return data
 
 
 def learned(world_file: str | None, seed: int, learn: int) -> Agent:

@@ -2,6 +2,7 @@
 true_map.py, homing_snapshot.py, drives.py and arrivals.py) run and measure what they say."""
 
 import importlib.util
+import json
 import math
 import sys
 from collections import Counter
@@ -240,5 +241,68 @@ def test_the_homing_snapshot_replays_the_run_the_agent_would_have_had(capsys):
 def test_the_homing_snapshot_refuses_settings_it_cannot_use(text, says, capsys):
     with pytest.raises(SystemExit) as e:
         _load("homing_snapshot").main(["--variants", text])
+    assert e.value.code == 2
+    assert says in capsys.readouterr().err
+
+
+def test_the_water_maze_runs_are_the_runs_sbl_run_makes(tmp_path, capsys):
+    """Each run, in its own process, is the agent's run for its seed (seeds 2 and 4, trial 1,
+    computed here in this process); a second invocation against the saved runs pairs them
+    seed by seed and, the runs being the same, finds a ratio of exactly 1."""
+    own = {s: Agent(load_world(None), config=AgentConfig(seed=s)).run_trials(1)[0] for s in (2, 4)}
+    wm = _load("water_maze")
+    saved = tmp_path / "runs.json"
+    wm.main(["--seeds", "2,4", "--trials", "1", "--late", "1", "--jobs", "2", "--save", str(saved)])
+    out = capsys.readouterr().out
+    for s, r in own.items():
+        assert f"seed {s} default: {r.actions} (trial 1 over the oracle {r.actions / r.oracle:.2f})" in out
+    mean = (own[2].actions / own[2].oracle + own[4].actions / own[4].oracle) / 2
+    assert f"default: 2 runs of water_maze; trial 1 over the oracle: mean {mean:.2f}" in out
+    assert json.loads(saved.read_text())["runs"]["default"]["2"]["actions"] == [own[2].actions]
+    wm.main(["--seeds", "2,4", "--trials", "1", "--late", "1", "--jobs", "1", "--against", str(saved)])
+    out = capsys.readouterr().out
+    assert "against saved default: geometric mean of the ratios 1.000 (t 0.00 over 2 seeds)" in out
+
+
+def test_the_water_maze_summary_counts_what_issue_5_asks():
+    """E5's measure is the late trials' actions over the oracle's (trials 5-9: 52 against the
+    oracle's 26 is 2.0, at the target); E6's is, for each trial whose platform moved, whether it
+    took fewer actions than trial 1."""
+    wm = _load("water_maze")
+    oracle = [7, 7, 7, 7, 7, 7, 4, 4, 4]
+
+    def run(actions, platforms, moved=(0,) * 9):
+        return {"actions": list(actions), "oracle": oracle, "reached": [True] * 9,
+                "start": ["(10, 10, 90)"] * 9, "platform": list(platforms), "moved": list(moved),
+                "missed": [0] * 9}
+
+    fixed = ["(34, 34)"] * 9
+    e5 = {1: run([100, 9, 9, 9, 14, 14, 8, 8, 8], fixed), 2: run([100, 9, 9, 9, 15, 14, 8, 8, 8], fixed)}
+    assert wm.late_ratio(e5[1], (5, 9)) == 2.0
+    lines = wm.summary("x", e5, (5, 9), "w")
+    assert lines[0] == "x: 2 runs of w; trials 5-9 over the oracle: mean 2.02, median 2.02, at 2 or below 1 (50%)"
+    moved = ["a"] * 3 + ["b"] * 3 + ["c"] * 3
+    e6 = {1: run([50, 9, 9, 40, 9, 9, 60, 9, 9], moved, (0, 0, 0, 1, 0, 0, 1, 0, 0)),
+          2: run([50, 9, 9, 49, 9, 9, 30, 9, 9], moved)}
+    last = wm.summary("x", e6, (5, 9), "w")[-1]
+    assert last.startswith("  the platform moved at trials 4, 7: the new place found in fewer actions "
+                           "than trial 1 after 3 of 4 moves (trial 4: 2, trial 7: 1), after every move in 1 of 2")
+    assert last.endswith('"moved" concluded in the trial of the move 2 times')
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--late", "5-12"], "--late 5-12 needs --trials 12 or more"),
+    (["--seeds", "3-1"], "the range '3-1' is empty"),
+    (["--seeds", "2,2"], "names a seed twice"),
+    (["--against", "{tmp}/bad.json"], "not JSON (Expecting value at line 1 column 1)"),
+    (["--against", "{tmp}/other.json"], "runs of grid_maze with 9 trials, not of water_maze with 9"),
+    (["--against", "{tmp}/none.json"], "No such file or directory"),
+])
+def test_the_water_maze_refuses_what_it_cannot_use_before_running(args, says, tmp_path, capsys):
+    (tmp_path / "bad.json").write_text("nope\n")
+    (tmp_path / "other.json").write_text(json.dumps(
+        {"format": "sbl water_maze runs 1", "world": "grid_maze", "trials": 9, "runs": {}}))
+    with pytest.raises(SystemExit) as e:
+        _load("water_maze").main([a.replace("{tmp}", str(tmp_path)) for a in args])
     assert e.value.code == 2
     assert says in capsys.readouterr().err

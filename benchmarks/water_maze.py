@@ -1,0 +1,257 @@
+"""Whole water-maze runs over many seeds: the figures docs/agent.md reports for E5 and E6.
+
+Each run is what `sbl run WORLD --trials 9 --seed S` does (the agent with its
+default settings, or with the homing settings of a variant), one process per run,
+``--jobs`` at a time. Per variant it prints:
+
+- the late trials (``--late``, default 5-9) over the oracle, per run: the sum of
+  their actions over the sum of the oracle's, the measure of issue #5's E5 target
+  (at most 2); their mean, median and the runs at 2 or below; how often trial 1
+  reached the platform, and how often the late trials' mean stayed below trial 1;
+- the mean and median actions of each trial, and the trials at a new start;
+- for each trial whose platform moved (E6: `examples/worlds/water_maze_moved.sbl`,
+  trials 4 and 7), how often the new place was found in fewer actions than trial 1
+  and how often the agent concluded "moved" (a `goal-moved` event) in that trial.
+
+Against the first variant (or a run saved with ``--save`` and given to
+``--against``) it pairs the runs by seed: the geometric mean of the ratios of the
+late trials and its t statistic, the runs better and worse. A run is chaotic (one
+different action in trial 1 changes every trial after it), so a difference means
+something only over many seeds; docs/agent.md reports 30-90.
+
+    python benchmarks/water_maze.py [WORLD] [--seeds 1-30] [--jobs N] [--trials 9]
+        [--late 5-9] [--variants JSON] [--save FILE] [--against FILE]
+
+for example ``--variants '{"default": {}, "sweep": {"sweep": 150, "tried_by_homing": true}}'``.
+About 40 seconds a run of 9 trials on one core of a 2-core machine of 2026.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import NoReturn
+
+# the project comes before benchmarks/, whose engine.py would shadow the engine package
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from tqdm import tqdm  # noqa: E402
+
+from benchmarks.common import load_world_or_exit, seed_list, variants  # noqa: E402
+from engine.agent import Agent, AgentConfig  # noqa: E402
+from engine.agent.homing import HomingConfig  # noqa: E402
+from sbl_lang.files import write_atomic  # noqa: E402
+from worlds import load_world  # noqa: E402
+
+FORMAT = "sbl water_maze runs 1"
+
+
+def run_one(world: str | None, seed: int, settings: dict, trials: int) -> dict:
+    """One life of ``trials`` trials: actions, oracle, reached, start and platform per trial, and
+    the goal-moved and goal-home-missed events per trial."""
+    w = load_world(world)
+    counts: dict[int, dict[str, int]] = {}
+
+    def log(e: dict) -> None:
+        if e["kind"] in ("goal-moved", "goal-home-missed"):
+            c = counts.setdefault(int(e.get("trial") or 0), {})
+            c[e["kind"]] = c.get(e["kind"], 0) + 1
+
+    homing = HomingConfig(**settings)
+    agent = Agent(w, config=AgentConfig(seed=seed, homing=homing), log=log)
+    rows = agent.run_trials(trials)
+    return {
+        "seed": seed,
+        "actions": [r.actions for r in rows],
+        "oracle": [r.oracle for r in rows],
+        "reached": [r.reached for r in rows],
+        "start": [r.start for r in rows],
+        "platform": [r.platform for r in rows],
+        "moved": [counts.get(r.trial, {}).get("goal-moved", 0) for r in rows],
+        "missed": [counts.get(r.trial, {}).get("goal-home-missed", 0) for r in rows],
+    }
+
+
+def late_ratio(run: dict, late: tuple[int, int]) -> float:
+    """The late trials' actions over the oracle's (nan when the oracle is unknown there)."""
+    lo, hi = late
+    oracle = run["oracle"][lo - 1 : hi]
+    if any(o is None for o in oracle) or not sum(oracle):
+        return math.nan
+    return sum(run["actions"][lo - 1 : hi]) / sum(oracle)
+
+
+def span(late: tuple[int, int]) -> str:
+    """``trials 5-9``, or ``trial 2`` for a range of one."""
+    lo, hi = late
+    return f"trial {lo}" if lo == hi else f"trials {lo}-{hi}"
+
+
+def changed(values: list[str]) -> list[int]:
+    """The trials (from 1) whose value differs from the trial before's (trial 1 counts as new)."""
+    return [i + 1 for i, v in enumerate(values) if i == 0 or v != values[i - 1]]
+
+
+def summary(name: str, runs: dict[int, dict], late: tuple[int, int], world: str) -> list[str]:
+    """The lines for one variant's runs."""
+    rs = [runs[s] for s in sorted(runs)]
+    n = len(rs)
+    lo, hi = late
+    ratios = [late_ratio(r, late) for r in rs]
+    finite = [x for x in ratios if not math.isnan(x)]
+    lines = []
+    if finite:
+        at2 = sum(x <= 2 for x in finite)
+        lines.append(f"{name}: {n} runs of {world}; {span(late)} over the oracle: mean "
+                     f"{statistics.mean(finite):.2f}, median {statistics.median(finite):.2f}, "
+                     f"at 2 or below {at2} ({at2 / len(finite):.0%})")
+    else:
+        lines.append(f"{name}: {n} runs of {world}; no oracle for {span(late)}")
+    below = sum(statistics.mean(r["actions"][lo - 1 : hi]) < r["actions"][0] for r in rs)
+    lines.append(f"  trial 1 reached the platform in {sum(r['reached'][0] for r in rs)} of {n}; "
+                 f"{span(late)} below trial 1 (their mean) in {below}")
+    trials = len(rs[0]["actions"])
+    lines.append("  actions per trial, mean   " + " ".join(
+        f"{statistics.mean(r['actions'][i] for r in rs):.0f}" for i in range(trials)))
+    lines.append("  actions per trial, median " + " ".join(
+        f"{statistics.median(r['actions'][i] for r in rs):g}" for i in range(trials)))
+    starts = changed(rs[0]["start"])
+    lines.append(f"  new starts at trials {', '.join(map(str, starts))}")
+    moves = [t for t in changed(rs[0]["platform"]) if t > 1]
+    if moves:
+        sooner = {t: sum(r["actions"][t - 1] < r["actions"][0] for r in rs) for t in moves}
+        concluded = {t: sum(r["moved"][t - 1] > 0 for r in rs) for t in moves}
+        both = sum(all(r["actions"][t - 1] < r["actions"][0] for t in moves) for r in rs)
+        lines.append(
+            f"  the platform moved at trials {', '.join(map(str, moves))}: the new place found in "
+            f"fewer actions than trial 1 after {sum(sooner.values())} of {n * len(moves)} moves ("
+            + ", ".join(f"trial {t}: {sooner[t]}" for t in moves)
+            + f"), after every move in {both} of {n} runs; \"moved\" concluded in the trial of "
+              f"the move {sum(concluded.values())} times")
+    return lines
+
+
+def paired(name: str, runs: dict[int, dict], base_name: str, base: dict[int, dict],
+           late: tuple[int, int]) -> list[str]:
+    """The comparison of one variant with the baseline, run by run (paired by seed)."""
+    logs = []
+    for seed in sorted(set(runs) & set(base)):
+        a, b = late_ratio(runs[seed], late), late_ratio(base[seed], late)
+        if a > 0 and b > 0:
+            logs.append(math.log(a / b))
+    if len(logs) < 2:
+        return [f"  against {base_name}: fewer than 2 runs to pair"]
+    m, sd = statistics.mean(logs), statistics.stdev(logs)
+    t = m / (sd / math.sqrt(len(logs))) if sd else (math.copysign(math.inf, m) if m else 0.0)
+    return [f"  against {base_name}: geometric mean of the ratios {math.exp(m):.3f} (t {t:.2f} over "
+            f"{len(logs)} seeds), better in {sum(x < 0 for x in logs)}, worse in "
+            f"{sum(x > 0 for x in logs)}"]
+
+
+def late_range(text: str) -> tuple[int, int]:
+    """``--late``: a range of trials such as 5-9 (or one trial)."""
+    lo, dash, hi = text.partition("-")
+    try:
+        first, last = int(lo), int(hi) if dash else int(lo)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--late must be a range of trials such as 5-9, not '{text}'")
+    if first < 1 or last < first:
+        raise argparse.ArgumentTypeError(f"--late '{text}': trials count from 1 and the range must not be empty")
+    return first, last
+
+
+def fail(message: str) -> NoReturn:
+    """Bad input: the message on stderr, exit 2, nothing run or written."""
+    print(f"water_maze: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def load_saved(path: str, world: str, trials: int) -> dict[str, dict[int, dict]]:
+    """Runs saved by ``--save`` (JSON; nothing in it is executed), for the same world and trials."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as e:
+        fail(f"--against {path}: {e.strerror}")
+    except json.JSONDecodeError as e:
+        fail(f"--against {path}: not JSON ({e.msg} at line {e.lineno} column {e.colno})")
+    except UnicodeDecodeError:
+        fail(f"--against {path}: not a text file")
+    if not isinstance(data, dict) or data.get("format") != FORMAT or not isinstance(data.get("runs"), dict):
+        fail(f"--against {path}: not a file written by --save")
+    if data.get("world") != world or data.get("trials") != trials:
+        fail(f"--against {path}: runs of {data.get('world')} with {data.get('trials')} "
+                 f"trials, not of {world} with {trials}")
+    try:
+        return {name: {int(s): r for s, r in runs.items()} for name, runs in data["runs"].items()}
+    except (AttributeError, ValueError):
+        fail(f"--against {path}: its runs are not keyed by seed")
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("world", nargs="?", default=None,
+                    help="an arena script (default: the built-in water maze, E5; "
+                         "examples/worlds/water_maze_moved.sbl is E6)")
+    ap.add_argument("--seeds", type=seed_list, default=list(range(1, 11)),
+                    help="seeds: numbers and ranges, comma-separated (default 1-10)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                    help=f"runs at a time, one process each (default {os.cpu_count() or 1}, the cores)")
+    ap.add_argument("--trials", type=int, default=9, help="trials per run (default 9)")
+    ap.add_argument("--late", type=late_range, default=(5, 9),
+                    help="the trials compared with the oracle (default 5-9)")
+    ap.add_argument("--variants", type=variants, default={"default": {}},
+                    help='homing settings, as JSON: {"name": {"field": value, ...}, ...}; the first is '
+                         "the baseline (default: the default settings alone)")
+    ap.add_argument("--save", metavar="FILE", help="write every run to FILE (JSON) for a later --against")
+    ap.add_argument("--against", metavar="FILE", help="pair the runs with those saved in FILE by --save")
+    args = ap.parse_args(argv)
+    if args.jobs < 1 or args.trials < 1:
+        ap.error("--jobs and --trials must be at least 1")
+    if args.late[1] > args.trials:
+        ap.error(f"--late {args.late[0]}-{args.late[1]} needs --trials {args.late[1]} or more")
+    if len(set(args.seeds)) != len(args.seeds):
+        ap.error("--seeds names a seed twice")
+    world_name = load_world_or_exit(args.world).name  # a file that does not load stops here
+    saved = load_saved(args.against, world_name, args.trials) if args.against else {}
+    if args.save:
+        target = Path(args.save)
+        if target.is_dir() or not (target.parent if str(target.parent) else Path(".")).is_dir():
+            ap.error(f"--save {args.save}: not a file in an existing folder")
+
+    jobs = [(name, seed) for name in args.variants for seed in args.seeds]
+    runs: dict[str, dict[int, dict]] = {name: {} for name in args.variants}
+    bar = tqdm(total=len(jobs), unit="run", desc="water maze", file=sys.stderr)
+    with ProcessPoolExecutor(max_workers=min(args.jobs, len(jobs))) as pool:
+        futures = {pool.submit(run_one, args.world, seed, args.variants[name], args.trials): (name, seed)
+                   for name, seed in jobs}
+        for f in as_completed(futures):
+            name, seed = futures[f]
+            r = f.result()
+            runs[name][seed] = r
+            bar.write(f"seed {seed} {name}: {' '.join(map(str, r['actions']))} ({span(args.late)} "
+                      f"over the oracle {late_ratio(r, args.late):.2f})")
+            bar.update()
+    bar.close()
+
+    if args.save:
+        write_atomic(args.save, json.dumps({"format": FORMAT, "world": world_name, "trials": args.trials,
+                                            "runs": runs}, indent=1) + "\n")
+    print()
+    every = {**{f"saved {k}": v for k, v in saved.items()}, **runs}
+    base_name = next(iter(every))
+    for name, rs in every.items():
+        print("\n".join(summary(name, rs, args.late, world_name)))
+        if name != base_name:
+            print("\n".join(paired(name, rs, base_name, every[base_name], args.late)))
+    if args.save:
+        print(f"\nthe runs are in {args.save}")
+
+
+if __name__ == "__main__":
+    main()
