@@ -74,7 +74,8 @@ def diagnostic_parser(doc: str, seeds: list[int]) -> argparse.ArgumentParser:
     ap.add_argument("world", nargs="?", default=None, help="an arena script (default: the built-in water maze)")
     run = len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1))
     shown = f"{seeds[0]}-{seeds[-1]}" if run else ",".join(map(str, seeds))
-    ap.add_argument("--seeds", type=seed_list, default=seeds, help=f"seeds: numbers and ranges such as 1-30, comma-separated (default {shown})")
+    ap.add_argument("--seeds", type=seed_list, default=seeds,
+                    help=f"seeds: numbers and ranges such as 1-30, comma-separated (default {shown})")
     return ap
 
 
