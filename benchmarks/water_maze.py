@@ -34,7 +34,8 @@ import math
 import os
 import statistics
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import multiprocessing
+import signal
 from pathlib import Path
 from typing import NoReturn
 
@@ -78,6 +79,16 @@ def run_one(world: str | None, seed: int, settings: dict, trials: int) -> dict:
     }
 
 
+def _job(job: tuple) -> tuple[str, int, dict]:
+    name, seed, world, settings, trials = job
+    return name, seed, run_one(world, seed, settings, trials)
+
+
+def _leave_ctrl_c_to_the_parent() -> None:
+    """In a worker: Ctrl-C stops the parent, which ends the workers (no traceback from each)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def late_ratio(run: dict, late: tuple[int, int]) -> float:
     """The late trials' actions over the oracle's (nan when the oracle is unknown there)."""
     lo, hi = late
@@ -108,11 +119,11 @@ def summary(name: str, runs: dict[int, dict], late: tuple[int, int], world: str)
     lines = []
     if finite:
         at2 = sum(x <= 2 for x in finite)
-        lines.append(f"{name}: {n} runs of {world}; {span(late)} over the oracle: mean "
+        lines.append(f"{name}: {n} run{'s' * (n != 1)} of {world}; {span(late)} over the oracle: mean "
                      f"{statistics.mean(finite):.2f}, median {statistics.median(finite):.2f}, "
                      f"at 2 or below {at2} ({at2 / len(finite):.0%})")
     else:
-        lines.append(f"{name}: {n} runs of {world}; no oracle for {span(late)}")
+        lines.append(f"{name}: {n} run{'s' * (n != 1)} of {world}; no oracle for {span(late)}")
     below = sum(statistics.mean(r["actions"][lo - 1 : hi]) < r["actions"][0] for r in rs)
     lines.append(f"  trial 1 reached the platform in {sum(r['reached'][0] for r in rs)} of {n}; "
                  f"{span(late)} below trial 1 (their mean) in {below}")
@@ -194,7 +205,17 @@ def load_saved(path: str, world: str, trials: int) -> dict[str, dict[int, dict]]
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n"
+               "  python benchmarks/water_maze.py --seeds 1-90 --save e5.json\n"
+               "      E5 with the defaults (about half an hour on two cores)\n"
+               "  python benchmarks/water_maze.py examples/worlds/water_maze_moved.sbl --seeds 1-24\n"
+               "      E6: the moves found in fewer actions than trial 1\n"
+               "  python benchmarks/water_maze.py --seeds 1-30 --against e5.json \\\n"
+               "      --variants '{\"sweep\": {\"sweep\": 150, \"tried_by_homing\": true}}'\n"
+               "      homing settings against saved runs, paired by seed\n"
+               "Ctrl-C stops the runs; the summary (and --save) is of the runs finished.")
     ap.add_argument("world", nargs="?", default=None,
                     help="an arena script (default: the built-in water maze, E5; "
                          "examples/worlds/water_maze_moved.sbl is E6)")
@@ -224,20 +245,29 @@ def main(argv: list[str] | None = None) -> None:
         if target.is_dir() or not (target.parent if str(target.parent) else Path(".")).is_dir():
             ap.error(f"--save {args.save}: not a file in an existing folder")
 
-    jobs = [(name, seed) for name in args.variants for seed in args.seeds]
+    jobs = [(name, seed, args.world, args.variants[name], args.trials)
+            for name in args.variants for seed in args.seeds]
     runs: dict[str, dict[int, dict]] = {name: {} for name in args.variants}
     bar = tqdm(total=len(jobs), unit="run", desc="water maze", file=sys.stderr)
-    with ProcessPoolExecutor(max_workers=min(args.jobs, len(jobs))) as pool:
-        futures = {pool.submit(run_one, args.world, seed, args.variants[name], args.trials): (name, seed)
-                   for name, seed in jobs}
-        for f in as_completed(futures):
-            name, seed = futures[f]
-            r = f.result()
-            runs[name][seed] = r
-            bar.write(f"seed {seed} {name}: {' '.join(map(str, r['actions']))} ({span(args.late)} "
-                      f"over the oracle {late_ratio(r, args.late):.2f})")
-            bar.update()
+    interrupted = False
+    with multiprocessing.Pool(min(args.jobs, len(jobs)), initializer=_leave_ctrl_c_to_the_parent) as pool:
+        try:
+            for name, seed, r in pool.imap_unordered(_job, jobs):
+                runs[name][seed] = r
+                bar.write(f"seed {seed} {name}: {' '.join(map(str, r['actions']))} ({span(args.late)} "
+                          f"over the oracle {late_ratio(r, args.late):.2f})")
+                sys.stdout.flush()  # each run as it ends, also into a pipe or a file
+                bar.update()
+        except KeyboardInterrupt:
+            pool.terminate()
+            interrupted = True
     bar.close()
+    done = sum(len(rs) for rs in runs.values())
+    if interrupted:
+        print(f"\ninterrupted after {done} of {len(jobs)} runs; the summary is of those", file=sys.stderr)
+        runs = {name: rs for name, rs in runs.items() if rs}
+        if not runs:
+            sys.exit(130)
 
     if args.save:
         write_atomic(args.save, json.dumps({"format": FORMAT, "world": world_name, "trials": args.trials,
@@ -251,6 +281,8 @@ def main(argv: list[str] | None = None) -> None:
             print("\n".join(paired(name, rs, base_name, every[base_name], args.late)))
     if args.save:
         print(f"\nthe runs are in {args.save}")
+    if interrupted:
+        sys.exit(130)
 
 
 if __name__ == "__main__":

@@ -306,3 +306,27 @@ def test_the_water_maze_refuses_what_it_cannot_use_before_running(args, says, tm
         _load("water_maze").main([a.replace("{tmp}", str(tmp_path)) for a in args])
     assert e.value.code == 2
     assert says in capsys.readouterr().err
+
+
+def test_ctrl_c_stops_the_water_maze_runs_and_keeps_the_finished_ones(tmp_path):
+    """Ctrl-C after the first run: exit 130, no traceback, the summary and the saved file hold
+    the run that finished and nothing else."""
+    import signal
+    import subprocess
+    import time
+
+    saved = tmp_path / "runs.json"
+    proc = subprocess.Popen(
+        [sys.executable, "-u", str(BENCHMARKS / "water_maze.py"), "--seeds", "2,4,6", "--trials", "1",
+         "--late", "1", "--jobs", "1", "--save", str(saved)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = proc.stdout.readline()
+    assert first.startswith("seed 2 default: ")
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "Traceback" not in err
+    assert "interrupted after 1 of 3 runs" in err
+    assert "default: 1 run of water_maze" in out
+    assert list(json.loads(saved.read_text())["runs"]["default"]) == ["2"]
