@@ -8,7 +8,7 @@ default settings, or with the homing settings of a variant), one process per run
   their actions over the sum of the oracle's, the measure of issue #5's E5 target
   (at most 2); their mean, median and the runs at 2 or below; how often trial 1
   reached the platform, and how often the late trials' mean stayed below trial 1;
-- the mean and median actions of each trial, and the trials at a new start;
+- the mean and median actions of each trial, and the trials whose start moved;
 - for each trial whose platform moved (E6: `examples/worlds/water_maze_moved.sbl`,
   trials 4 and 7), how often the new place was found in fewer actions than trial 1
   and how often the agent concluded "moved" (a `goal-moved` event) in that trial.
@@ -31,11 +31,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import multiprocessing
 import os
+import signal
 import statistics
 import sys
-import multiprocessing
-import signal
 from pathlib import Path
 from typing import NoReturn
 
@@ -133,7 +133,8 @@ def summary(name: str, runs: dict[int, dict], late: tuple[int, int], world: str)
     lines.append("  actions per trial, median " + " ".join(
         f"{statistics.median(r['actions'][i] for r in rs):g}" for i in range(trials)))
     starts = changed(rs[0]["start"])
-    lines.append(f"  new starts at trials {', '.join(map(str, starts))}")
+    lines.append(f"  the start set at trials {', '.join(map(str, starts))} (a trial whose start differs "
+                 "from the trial before's)")
     moves = [t for t in changed(rs[0]["platform"]) if t > 1]
     if moves:
         sooner = {t: sum(r["actions"][t - 1] < r["actions"][0] for r in rs) for t in moves}
@@ -271,7 +272,7 @@ def main(argv: list[str] | None = None) -> None:
 
     if args.save:
         write_atomic(args.save, json.dumps({"format": FORMAT, "world": world_name, "trials": args.trials,
-                                            "runs": runs}, indent=1) + "\n")
+                                            "variants": args.variants, "runs": runs}, indent=1) + "\n")
     print()
     every = {**{f"saved {k}": v for k, v in saved.items()}, **runs}
     base_name = next(iter(every))
