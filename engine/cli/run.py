@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=(
             "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
             "  sbl run examples/worlds/water_maze_moved.sbl --trials 9 --out runs/e6\n"
+            "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=150 --homing tried_by_homing=true\n"
             "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl\n"
             "  sbl run examples/worlds/walkthrough.sbl --goal examples/goals/walkthrough.sbl --steps 100"
         ),
@@ -48,6 +49,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
     p.add_argument("--save", metavar="OUT", help="save the learned model to OUT")
     p.add_argument("--out", metavar="DIR", help="folder for model, event log, trials.csv, pictures")
+    p.add_argument("--homing", type=homing_setting, action="append", default=[], metavar="NAME=VALUE",
+                   help="a homing setting (HomingConfig in engine/agent/homing.py), e.g. sweep=150, "
+                        "tried_by_homing=true or rings=4,8; repeat for more (docs/agent.md has what "
+                        "each does)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -60,6 +65,50 @@ def _positive(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, not {n}")
     return n
+
+
+_TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+
+
+def homing_setting(text: str) -> tuple[str, Any]:
+    """``--homing NAME=VALUE``: a field of HomingConfig and a value of its type (a yes or no, a
+    whole number, a number, or numbers separated by commas), checked, never evaluated."""
+    from dataclasses import MISSING, fields
+
+    from engine.agent.homing import HomingConfig
+
+    name, eq, value = text.partition("=")
+    name, value = name.strip(), value.strip()
+    known = {f.name: f.default for f in fields(HomingConfig) if f.default is not MISSING}
+    if not eq or not name:
+        raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE (e.g. sweep=150)")
+    if name not in known:
+        raise argparse.ArgumentTypeError(f"no homing setting named '{name}' (the settings: {', '.join(sorted(known))})")
+    default = known[name]
+    try:
+        if isinstance(default, bool):
+            if value.lower() not in _TRUE + _FALSE:
+                raise ValueError
+            return name, value.lower() in _TRUE
+        if isinstance(default, tuple):
+            kind = type(default[0]) if default else float
+            parts = [kind(v) for v in value.split(",") if v.strip()] if value else []
+            if any(x < 0 for x in parts):
+                raise ValueError
+            return name, tuple(parts)
+        number = type(default)(value)
+    except ValueError:
+        if isinstance(default, bool):
+            what = "true or false"
+        elif isinstance(default, tuple):
+            whole = bool(default) and isinstance(default[0], int)
+            what = f"{'whole numbers' if whole else 'numbers'} of 0 or more, separated by commas"
+        else:
+            what = f"{'a whole number' if isinstance(default, int) else 'a number'} of 0 or more"
+        raise argparse.ArgumentTypeError(f"{name} must be {what}, not '{value}'") from None
+    if not number >= 0:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"{name} must be 0 or more, not {value}")
+    return name, number
 
 
 def make_learner(world: Any, model: str | None) -> Any:
@@ -180,12 +229,19 @@ def print_summary(summary: dict, out=None) -> None:
 def run(args: argparse.Namespace) -> int:
     from engine.cli import UsageError
     from engine.agent import Agent, AgentConfig
+    from engine.agent.homing import HomingConfig
     from engine.agent.sequences import SequenceError, run_sequence
     from engine.experiments import EventLog, OutputError, check_writable_file, prepare_output
     from engine.experiments import run as run_agent
     from worlds import load_world
 
     # everything is checked before the run starts: nothing is written on bad input
+    homing = dict(args.homing)
+    rings = homing.get("rings", HomingConfig.rings)
+    points = homing.get("ring_points", HomingConfig.ring_points)
+    if len(rings) != len(points):
+        raise UsageError(f"--homing: rings ({len(rings)}) and ring_points ({len(points)}) must have as "
+                         "many entries, one number of points per ring")
     world = load_world(args.world)
     learner = make_learner(world, args.model)
     load_advice(args.advice, world, learner)
@@ -206,7 +262,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             steps = DEFAULT_STEPS
     log = EventLog(out / "events.jsonl" if out is not None else None)
-    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=log)
+    agent = Agent(world, learner, AgentConfig(seed=args.seed, homing=HomingConfig(**homing)),
+                  log=log)
     agent.start(args.seed)
     for seq, scenes in sequences:
         try:

@@ -180,3 +180,44 @@ def test_ctrl_c_stops_the_run_after_the_cycle_it_came_in(tmp_path):
     assert agent.actions_taken == 5 == len(seen)  # no cycle after the one Ctrl-C came in
     assert signal.getsignal(signal.SIGINT) is before  # the handler is put back
     assert Learner.load(tmp_path / "model.sbl").step == 5
+
+
+@pytest.mark.parametrize("setting, words", [
+    ("nope=1", "no homing setting named 'nope' (the settings: anchor_start, arrive,"),
+    ("sweep", "'sweep' is not NAME=VALUE"),
+    ("sweep=x", "sweep must be a whole number of 0 or more, not 'x'"),
+    ("sweep=-1", "sweep must be 0 or more, not -1"),
+    ("guess=nan", "guess must be 0 or more, not nan"),
+    ("enabled=maybe", "enabled must be true or false, not 'maybe'"),
+    ("ring_points=4.5,8", "ring_points must be whole numbers of 0 or more"),
+    ("rings=4,8,12", "rings (3) and ring_points (2) must have as many entries"),
+])
+def test_a_bad_homing_setting_is_refused_before_the_run(setting, words, tmp_path, capsys):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as e:
+        sys.exit(main(["run", "--steps", "5", "--homing", setting, "--out", str(out), "-q"]))
+    assert e.value.code == 2
+    assert words in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_homing_settings_reach_the_agent(tmp_path, capsys):
+    """``--homing enabled=false`` runs the agent a HomingConfig(enabled=False) runs (computed here),
+    and no action of it is chosen by homing; ``--homing sweep=150 --homing tried_by_homing=true``
+    parses to the two options, typed."""
+    from engine.agent import Agent, AgentConfig
+    from engine.agent.homing import HomingConfig
+    from engine.cli.run import homing_setting
+    from worlds import load_world
+
+    own = Agent(load_world(None), config=AgentConfig(seed=2, homing=HomingConfig(enabled=False))).run_trials(2)
+    out = tmp_path / "off"
+    code, stdout, err = _run(["run", "--trials", "2", "--seed", "2", "--homing", "enabled=false",
+                              "--out", str(out), "-q"], capsys)
+    assert code == 0, err
+    rows = list(csv.DictReader((out / "trials.csv").open()))
+    assert [int(r["actions"]) for r in rows] == [t.actions for t in own]
+    vias = {json.loads(x).get("via") for x in (out / "events.jsonl").read_text().splitlines()}
+    assert "home" not in vias and "explore" in vias
+    assert [homing_setting(t) for t in ("sweep=150", "tried_by_homing=true", "rings=4,8", "arrive=2.5")] == [
+        ("sweep", 150), ("tried_by_homing", True), ("rings", (4.0, 8.0)), ("arrive", 2.5)]
