@@ -11,10 +11,9 @@ import argparse
 import json
 import math
 import sys
-from dataclasses import fields
 from typing import Any
 
-from engine.agent.homing import HomingConfig
+from engine.agent.homing import check_settings, setting_from_text
 from sbl_lang.errors import SblError
 from worlds import load_world
 
@@ -79,26 +78,29 @@ def diagnostic_parser(doc: str, seeds: list[int]) -> argparse.ArgumentParser:
     return ap
 
 
-TUPLES = {"rings", "ring_points"}
-
-
 def variants(text: str) -> dict[str, dict]:
-    """Variants from JSON: an object of names, each an object of HomingConfig fields."""
+    """Variants from JSON: an object of names, each an object of HomingConfig fields, each value
+    checked as ``sbl run --homing`` checks it (engine.agent.homing.setting_from_text)."""
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise argparse.ArgumentTypeError(f"--variants is not JSON: {e.msg} at line {e.lineno} column {e.colno}")
     if not isinstance(data, dict) or not data or not all(isinstance(v, dict) for v in data.values()):
         raise argparse.ArgumentTypeError('--variants must be an object of named settings, e.g. {"default": {}}')
-    known = {f.name for f in fields(HomingConfig)} - {"localise"}
+    out = {}
     for name, settings in data.items():
-        unknown = sorted(set(settings) - known)
-        if unknown:
-            raise argparse.ArgumentTypeError(
-                f"variant '{name}': no homing setting named {', '.join(unknown)} "
-                f"(the settings: {', '.join(sorted(known))})")
-        for key in TUPLES & set(settings):
-            if not isinstance(settings[key], list):
-                raise argparse.ArgumentTypeError(f"variant '{name}': {key} must be a list, not {settings[key]!r}")
-            settings[key] = tuple(settings[key])
-    return data
+        try:
+            out[name] = {key: setting_from_text(key, _as_text(value)) for key, value in settings.items()}
+            check_settings(out[name])
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(f"variant '{name}': {e}")
+    return out
+
+
+def _as_text(value: Any) -> str:
+    """A JSON value as ``--homing`` would be given it: true, 150, 4,8."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return ",".join(map(str, value)) if value else ""
+    return str(value)

@@ -28,7 +28,6 @@ figures for the built-in water maze.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -43,7 +42,12 @@ import numpy as np
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import diagnostic_parser, load_moving_world_or_exit, load_world_or_exit, variants
+from benchmarks.common import (
+    diagnostic_parser,
+    load_moving_world_or_exit,
+    load_world_or_exit,
+    variants,
+)
 from engine import Learner
 from engine.agent import Agent, AgentConfig
 from engine.agent.life import learner_config_for

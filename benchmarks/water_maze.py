@@ -42,13 +42,13 @@ from typing import NoReturn
 # the project comes before benchmarks/, whose engine.py would shadow the engine package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tqdm import tqdm  # noqa: E402
+from tqdm import tqdm
 
-from benchmarks.common import load_world_or_exit, seed_list, variants  # noqa: E402
-from engine.agent import Agent, AgentConfig  # noqa: E402
-from engine.agent.homing import HomingConfig  # noqa: E402
-from sbl_lang.files import write_atomic  # noqa: E402
-from worlds import load_world  # noqa: E402
+from benchmarks.common import load_world_or_exit, seed_list, variants
+from engine.agent import Agent, AgentConfig
+from engine.agent.homing import HomingConfig
+from sbl_lang.files import write_atomic
+from worlds import load_world
 
 FORMAT = "sbl water_maze runs 1"
 
@@ -161,9 +161,10 @@ def paired(name: str, runs: dict[int, dict], base_name: str, base: dict[int, dic
         return [f"  against {base_name}: fewer than 2 runs to pair"]
     m, sd = statistics.mean(logs), statistics.stdev(logs)
     t = m / (sd / math.sqrt(len(logs))) if sd else (math.copysign(math.inf, m) if m else 0.0)
-    return [f"  against {base_name}: geometric mean of the ratios {math.exp(m):.3f} (t {t:.2f} over "
+    line = (f"  against {base_name}: geometric mean of the ratios {math.exp(m):.3f} (t {t:.2f} over "
             f"{len(logs)} seeds), better in {sum(x < 0 for x in logs)}, worse in "
-            f"{sum(x > 0 for x in logs)}"]
+            f"{sum(x > 0 for x in logs)}")
+    return [line]
 
 
 def late_range(text: str) -> tuple[int, int]:

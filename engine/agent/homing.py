@@ -44,7 +44,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
@@ -468,6 +469,52 @@ class Homing:
             self.start.vector = None
             why += " (by the way from this start)"
         return why
+
+
+_TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+
+
+def setting_from_text(name: str, text: str) -> Any:
+    """A HomingConfig field's value from text, by the type of its default: true or false (also
+    yes/no, on/off, 1/0), a whole number, a number, or numbers separated by commas (``rings``,
+    ``ring_points``); numbers are 0 or more. Never evaluated; ValueError says what is wrong."""
+    known = {f.name: f.default for f in fields(HomingConfig) if f.default is not MISSING}
+    if name not in known:
+        raise ValueError(f"no homing setting named '{name}' (the settings: {', '.join(sorted(known))})")
+    default, value = known[name], text.strip()
+    try:
+        if isinstance(default, bool):
+            if value.lower() not in _TRUE + _FALSE:
+                raise ValueError
+            return value.lower() in _TRUE
+        if isinstance(default, tuple):
+            kind = type(default[0]) if default else float
+            parts = tuple(kind(v) for v in value.split(",") if v.strip())
+            if not all(x >= 0 for x in parts):
+                raise ValueError
+            return parts
+        number = type(default)(value)
+    except ValueError:
+        if isinstance(default, bool):
+            what = "true or false"
+        elif isinstance(default, tuple):
+            whole = bool(default) and isinstance(default[0], int)
+            what = f"{'whole numbers' if whole else 'numbers'} of 0 or more, separated by commas"
+        else:
+            what = f"{'a whole number' if isinstance(default, int) else 'a number'} of 0 or more"
+        raise ValueError(f"{name} must be {what}, not '{value}'") from None
+    if not number >= 0:  # also refuses nan
+        raise ValueError(f"{name} must be 0 or more, not {value}")
+    return number
+
+
+def check_settings(settings: Mapping[str, Any]) -> None:
+    """Settings that each parse but do not go together: ValueError says which."""
+    rings = settings.get("rings", HomingConfig.rings)
+    points = settings.get("ring_points", HomingConfig.ring_points)
+    if len(rings) != len(points):
+        raise ValueError(f"rings ({len(rings)}) and ring_points ({len(points)}) must have as many "
+                         "entries, one number of points per ring")
 
 
 def longest_drive(motions: Mapping[str, tuple[float, float]], allowed: Callable[[str], bool]) -> str | None:

@@ -28,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=(
             "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
             "  sbl run examples/worlds/water_maze_moved.sbl --trials 9 --out runs/e6\n"
-            "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=150 --homing tried_by_homing=true\n"
+            "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=150 \\\n"
+            "      --homing tried_by_homing=true\n"
             "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl\n"
             "  sbl run examples/worlds/walkthrough.sbl --goal examples/goals/walkthrough.sbl --steps 100"
         ),
@@ -67,48 +68,18 @@ def _positive(text: str) -> int:
     return n
 
 
-_TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
-
-
 def homing_setting(text: str) -> tuple[str, Any]:
-    """``--homing NAME=VALUE``: a field of HomingConfig and a value of its type (a yes or no, a
-    whole number, a number, or numbers separated by commas), checked, never evaluated."""
-    from dataclasses import MISSING, fields
-
-    from engine.agent.homing import HomingConfig
+    """``--homing NAME=VALUE``: a field of HomingConfig and its value, read by the field's type
+    (engine.agent.homing.setting_from_text), never evaluated."""
+    from engine.agent.homing import setting_from_text
 
     name, eq, value = text.partition("=")
-    name, value = name.strip(), value.strip()
-    known = {f.name: f.default for f in fields(HomingConfig) if f.default is not MISSING}
-    if not eq or not name:
+    if not eq or not name.strip():
         raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE (e.g. sweep=150)")
-    if name not in known:
-        raise argparse.ArgumentTypeError(f"no homing setting named '{name}' (the settings: {', '.join(sorted(known))})")
-    default = known[name]
     try:
-        if isinstance(default, bool):
-            if value.lower() not in _TRUE + _FALSE:
-                raise ValueError
-            return name, value.lower() in _TRUE
-        if isinstance(default, tuple):
-            kind = type(default[0]) if default else float
-            parts = [kind(v) for v in value.split(",") if v.strip()] if value else []
-            if any(x < 0 for x in parts):
-                raise ValueError
-            return name, tuple(parts)
-        number = type(default)(value)
-    except ValueError:
-        if isinstance(default, bool):
-            what = "true or false"
-        elif isinstance(default, tuple):
-            whole = bool(default) and isinstance(default[0], int)
-            what = f"{'whole numbers' if whole else 'numbers'} of 0 or more, separated by commas"
-        else:
-            what = f"{'a whole number' if isinstance(default, int) else 'a number'} of 0 or more"
-        raise argparse.ArgumentTypeError(f"{name} must be {what}, not '{value}'") from None
-    if not number >= 0:  # also refuses nan
-        raise argparse.ArgumentTypeError(f"{name} must be 0 or more, not {value}")
-    return name, number
+        return name.strip(), setting_from_text(name.strip(), value)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def make_learner(world: Any, model: str | None) -> Any:
@@ -229,7 +200,7 @@ def print_summary(summary: dict, out=None) -> None:
 def run(args: argparse.Namespace) -> int:
     from engine.cli import UsageError
     from engine.agent import Agent, AgentConfig
-    from engine.agent.homing import HomingConfig
+    from engine.agent.homing import HomingConfig, check_settings
     from engine.agent.sequences import SequenceError, run_sequence
     from engine.experiments import EventLog, OutputError, check_writable_file, prepare_output
     from engine.experiments import run as run_agent
@@ -237,11 +208,10 @@ def run(args: argparse.Namespace) -> int:
 
     # everything is checked before the run starts: nothing is written on bad input
     homing = dict(args.homing)
-    rings = homing.get("rings", HomingConfig.rings)
-    points = homing.get("ring_points", HomingConfig.ring_points)
-    if len(rings) != len(points):
-        raise UsageError(f"--homing: rings ({len(rings)}) and ring_points ({len(points)}) must have as "
-                         "many entries, one number of points per ring")
+    try:
+        check_settings(homing)
+    except ValueError as e:
+        raise UsageError(f"--homing: {e}") from None
     world = load_world(args.world)
     learner = make_learner(world, args.model)
     load_advice(args.advice, world, learner)

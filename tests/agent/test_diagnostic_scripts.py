@@ -234,8 +234,10 @@ def test_the_homing_snapshot_replays_the_run_the_agent_would_have_had(capsys):
 
 @pytest.mark.parametrize("text, says", [
     ("{bad", "is not JSON"),
-    ('{"x": {"nope": 1}}', "no homing setting named nope"),
-    ('{"x": {"rings": 4}}', "rings must be a list"),
+    ('{"x": {"nope": 1}}', "variant 'x': no homing setting named 'nope'"),
+    ('{"x": {"rings": 4}}', "variant 'x': rings (1) and ring_points (2) must have as many entries"),
+    ('{"x": {"sweep": "lots"}}', "variant 'x': sweep must be a whole number of 0 or more, not 'lots'"),
+    ('{"x": {"rings": [4, -8], "ring_points": [4, 8]}}', "rings must be numbers of 0 or more"),
     ("[]", "an object of named settings"),
 ])
 def test_the_homing_snapshot_refuses_settings_it_cannot_use(text, says, capsys):

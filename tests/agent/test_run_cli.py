@@ -212,7 +212,7 @@ def test_homing_settings_reach_the_agent(tmp_path, capsys):
 
     own = Agent(load_world(None), config=AgentConfig(seed=2, homing=HomingConfig(enabled=False))).run_trials(2)
     out = tmp_path / "off"
-    code, stdout, err = _run(["run", "--trials", "2", "--seed", "2", "--homing", "enabled=false",
+    code, _, err = _run(["run", "--trials", "2", "--seed", "2", "--homing", "enabled=false",
                               "--out", str(out), "-q"], capsys)
     assert code == 0, err
     rows = list(csv.DictReader((out / "trials.csv").open()))
