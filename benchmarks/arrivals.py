@@ -120,8 +120,8 @@ def by_trial(arrivals: list[Arrival], goal_errors: list[dict[int, float]]) -> li
     median goal error in the frame at the trial's start, and the median pose error at an arrival
     by the map."""
     trials = sorted({t for g in goal_errors for t in g} | {a.trial for a in arrivals})
-    lines = ["  by trial (medians, inches): arrivals, platform's centre; goal off in the frame; "
-             "pose estimate off at an arrival by the map"]
+    lines = [("  by trial (medians, inches): arrivals, platform's centre; goal off in the frame; "
+             "pose estimate off at an arrival by the map")]
     for t in trials:
         here = [a for a in arrivals if a.trial == t]
         goals = [g[t] for g in goal_errors if t in g]

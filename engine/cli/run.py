@@ -198,10 +198,10 @@ def print_summary(summary: dict, out=None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from engine.cli import UsageError
     from engine.agent import Agent, AgentConfig
     from engine.agent.homing import HomingConfig, check_settings
     from engine.agent.sequences import SequenceError, run_sequence
+    from engine.cli import UsageError
     from engine.experiments import EventLog, OutputError, check_writable_file, prepare_output
     from engine.experiments import run as run_agent
     from worlds import load_world
@@ -282,6 +282,7 @@ def trial_table(trials) -> str:
     lines = [f"  {'trial':>5}  {'actions':>7}  {'oracle':>6}  {'ratio':>5}  reached  start"]
     for t in trials:
         ratio = f"{t.actions / t.oracle:.1f}" if t.oracle else "-"
-        lines.append(f"  {t.trial:>5}  {t.actions:>7}  {str(t.oracle if t.oracle is not None else '-'):>6}  "
+        oracle = "-" if t.oracle is None else str(t.oracle)
+        lines.append(f"  {t.trial:>5}  {t.actions:>7}  {oracle:>6}  "
                      f"{ratio:>5}  {'yes' if t.reached else 'no ':<7}  {t.start}")
     return "\n".join(lines)

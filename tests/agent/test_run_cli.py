@@ -61,7 +61,7 @@ def test_the_same_seed_writes_the_same_model_and_event_log(tmp_path, capsys):
 
 def test_run_in_the_arena_writes_a_picture_per_trial(tmp_path, capsys):
     out = tmp_path / "arena"
-    code, stdout, err = _run(["run", "--steps", "25", "--seed", "1", "--out", str(out), "-q"], capsys)
+    code, _stdout, err = _run(["run", "--steps", "25", "--seed", "1", "--out", str(out), "-q"], capsys)
     assert code == 0, err
     pngs = sorted(out.glob("trial_*.png"))
     assert pngs and pngs[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -148,7 +148,7 @@ def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys):
 
 
 def test_goal_files_are_loaded_before_the_run_and_checked(tmp_path, capsys):
-    code, out, _ = _run(["run", "examples/worlds/walkthrough.sbl", "--goal", "examples/goals/walkthrough.sbl",
+    code, _out, _ = _run(["run", "examples/worlds/walkthrough.sbl", "--goal", "examples/goals/walkthrough.sbl",
                          "--steps", "30", "--seed", "3", "--out", str(tmp_path / "o"), "-q"], capsys)
     assert code == 0
     events = [json.loads(l) for l in (tmp_path / "o" / "events.jsonl").read_text().splitlines()]
