@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import statistics
 import sys
 from typing import Any
 
@@ -76,6 +77,14 @@ def diagnostic_parser(doc: str, seeds: list[int]) -> argparse.ArgumentParser:
     ap.add_argument("--seeds", type=seed_list, default=seeds,
                     help=f"seeds: numbers and ranges such as 1-30, comma-separated (default {shown})")
     return ap
+
+
+def geometric_mean_t(logs: list[float]) -> tuple[float, float]:
+    """Paired comparison from the logs of per-seed ratios (two or more): their geometric mean and
+    the t statistic of the mean log (infinite, with its sign, when every log is the same)."""
+    m, sd = statistics.mean(logs), statistics.stdev(logs)
+    t = m / (sd / math.sqrt(len(logs))) if sd else (math.copysign(math.inf, m) if m else 0.0)
+    return math.exp(m), t
 
 
 def variants(text: str) -> dict[str, dict]:

@@ -44,6 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import (
     diagnostic_parser,
+    geometric_mean_t,
     load_moving_world_or_exit,
     load_world_or_exit,
     variants,
@@ -164,9 +165,8 @@ def report(runs: dict[str, dict[tuple[int, int], dict]], trials: int) -> list[st
                     by_seed.setdefault(key[0], []).append(math.log(ratio(r) / ratio(base[key])))
             logs = [statistics.mean(v) for v in by_seed.values()]
             if len(logs) > 1:
-                m, sd = statistics.mean(logs), statistics.stdev(logs)
-                t = m / (sd / math.sqrt(len(logs))) if sd else math.inf if m else 0.0
-                lines.append(f"  against {names[0]}: geometric mean of the ratios {math.exp(m):.3f} "
+                geo, t = geometric_mean_t(logs)
+                lines.append(f"  against {names[0]}: geometric mean of the ratios {geo:.3f} "
                              f"(t {t:.2f} over {len(logs)} seeds)")
     return lines
 

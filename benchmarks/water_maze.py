@@ -44,7 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tqdm import tqdm
 
-from benchmarks.common import load_world_or_exit, seed_list, variants
+from benchmarks.common import geometric_mean_t, load_world_or_exit, seed_list, variants
 from engine.agent import Agent, AgentConfig
 from engine.agent.homing import HomingConfig
 from sbl_lang.files import write_atomic
@@ -159,9 +159,8 @@ def paired(name: str, runs: dict[int, dict], base_name: str, base: dict[int, dic
             logs.append(math.log(a / b))
     if len(logs) < 2:
         return [f"  against {base_name}: fewer than 2 runs to pair"]
-    m, sd = statistics.mean(logs), statistics.stdev(logs)
-    t = m / (sd / math.sqrt(len(logs))) if sd else (math.copysign(math.inf, m) if m else 0.0)
-    line = (f"  against {base_name}: geometric mean of the ratios {math.exp(m):.3f} (t {t:.2f} over "
+    geo, t = geometric_mean_t(logs)
+    line = (f"  against {base_name}: geometric mean of the ratios {geo:.3f} (t {t:.2f} over "
             f"{len(logs)} seeds), better in {sum(x < 0 for x in logs)}, worse in "
             f"{sum(x > 0 for x in logs)}")
     return [line]
