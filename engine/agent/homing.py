@@ -103,6 +103,15 @@ class HomingConfig:
     (0: never; 150 is what was measured). docs/agent.md has what they do together: E6's
     new place found sooner than trial 1 after 31 of 48 moves instead of 20, and E5's
     trials 5-9 a tenth longer.
+
+    ``tour`` (off by default) orders the search round the remembered position to cost
+    fewer turns: from it straight on, along the heading, to the nearest point of each
+    ring in turn, then round the outermost ring to the left, then the inner rings' other
+    points, where by default the nearest point left comes next, which often lies behind
+    the robot (half a circle of turns for a few inches). ``benchmarks/ring_search.py``
+    compares the orders in free space; docs/agent.md has what it does in whole runs:
+    E5's trials 5-9 from a median of 4.1 times the oracle to 3.4 over 90 seeds, and E6
+    worse.
     """
 
     enabled: bool = True
@@ -127,6 +136,7 @@ class HomingConfig:
     start_within: int = 0
     sweep: int = 0
     tried_by_homing: bool = False
+    tour: bool = False
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 
 
@@ -390,6 +400,28 @@ class Homing:
                 out.append((gx + radius * math.cos(a), gy + radius * math.sin(a)))
         return out
 
+    def _tour(self, goal: tuple[float, float], heading: float) -> list[tuple[float, float]]:
+        """The ring points as one round (``HomingConfig.tour``): out along ``heading`` to the
+        point of each ring nearest that bearing, round the outermost ring to the left from
+        there, then the inner rings' other points, outer ring first, each ring to the right
+        (back the way the round came)."""
+        gx, gy = goal
+        rings = list(zip(self.config.rings, self.config.ring_points))
+        out: list[tuple[float, float]] = []
+        after: list[tuple[float, float]] = []
+        for i, (radius, n) in enumerate(rings):
+            if not n:
+                continue
+            first = min(range(n), key=lambda k: abs(_wrap(2 * math.pi * k / n - heading)))
+            points = [(gx + radius * math.cos(2 * math.pi * k / n), gy + radius * math.sin(2 * math.pi * k / n))
+                      for k in ((first + j) % n for j in range(n))]
+            if i == len(rings) - 1:
+                out.extend(points)
+            else:
+                out.append(points[0])
+                after = points[1:][::-1] + after
+        return out + after
+
     @property
     def searching(self) -> bool:
         """Homing got to the point it steers to (the remembered position, or the end of the
@@ -432,9 +464,14 @@ class Homing:
             self._todo = self._waypoints(goal)
         here = (pose[0], pose[1])
         while self._todo and math.dist(self._todo[0], here) <= self.config.arrive:
+            at_centre = len(self._todo) == 1 + sum(self.config.ring_points)
             self._todo.pop(0)
-            if self._todo:  # the nearest of the rest next
+            if not self._todo:
+                break
+            if not self.config.tour:  # the nearest of the rest next
                 self._todo.sort(key=lambda p: math.dist(p, here))
+            elif at_centre:  # the whole round, in order, from here and this heading
+                self._todo = self._tour(goal, pose[2])
         if not self._todo:
             self._searched_in_vain = True
             return None, self._miss("at the remembered place and around it without the goal signal")

@@ -351,3 +351,39 @@ def test_a_trial_begun_lost_does_not_count_goal_scenes_tried_by_homing():
     agent = _agent_at_a_goal_searched_in_vain(began_known=False)
     agent._tried_by_homing()
     assert not agent.goals.tried and not agent.goals.moved
+
+
+def test_the_tour_goes_out_along_the_heading_then_round_the_outer_ring_to_the_left():
+    h = homing(tour=True)
+    c, s = math.cos(math.pi / 4), math.sin(math.pi / 4)
+    points = h._tour((0.0, 0.0), math.radians(10.0))  # facing nearly east
+    expected = [(4, 0), (8, 0), (8 * c, 8 * s), (0, 8), (-8 * c, 8 * s), (-8, 0), (-8 * c, -8 * s), (0, -8),
+                (8 * c, -8 * s), (0, -4), (-4, 0), (0, 4)]
+    assert len(points) == len(expected)
+    for p, q in zip(points, expected):
+        assert math.dist(p, q) < 1e-9, (points, expected)
+
+
+def test_the_tour_searches_the_rings_in_fewer_actions_than_the_nearest_point_first():
+    def search(**config) -> list[str]:
+        h = homing(seed=3, **config)
+        h.begin_trial(scene(100), None)
+        h.goal, h.goal_variance = (0.0, 0.0), 1.0  # here already, facing east, and no signal
+        h._update_estimate(None)
+        actions: list[str] = []
+        for _ in range(200):
+            a, missed = h.choose(lambda a: True)
+            if a is None:
+                assert missed is not None and "around it" in missed
+                return actions
+            actions.append(a)
+            h.moved_by(a, blocked=False, on_goal=False, place=None)
+        pytest.fail("homing never gave up")
+
+    tour, nearest = search(tour=True), search()
+    # out along the heading (one 6-inch drive passes the inner and the outer ring's points
+    # ahead), then round the outer ring to the left
+    assert tour[0] == "forward" and tour[1] == "left", tour
+    assert "right" not in tour[: tour.index("forward", 1)], tour
+    # the nearest point left often lies behind the robot; the round does not turn back
+    assert len(tour) < len(nearest), (len(tour), len(nearest))
