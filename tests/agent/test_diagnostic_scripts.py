@@ -332,3 +332,27 @@ def test_ctrl_c_stops_the_water_maze_runs_and_keeps_the_finished_ones(tmp_path):
     assert "interrupted after 1 of 3 runs" in err
     assert "default: 1 run of water_maze" in out
     assert list(json.loads(saved.read_text())["runs"]["default"]) == ["2"]
+
+
+def test_the_ring_search_finds_a_platform_at_the_remembered_goal_at_once_and_one_beyond_reach_never():
+    """benchmarks/ring_search.py: the robot begins on the remembered goal, so a platform centred
+    there is covered before any action, and one 40 inches off is beyond the rings (8 inches and
+    the robot's reach), so homing goes round them and misses."""
+    rs = _load("ring_search")
+    assert rs.search(HomingConfig(), (0.0, 0.0), 0.3, seed=1) == 0
+    assert rs.search(HomingConfig(tour=True), (40.0, 0.0), 0.3, seed=1) is None
+    # 6 inches ahead: the first drive covers it (the robot's disc reaches 2.5 inches past its
+    # centre, the platform's edge is 3 inches before its centre)
+    assert rs.search(HomingConfig(tour=True), (6.0, 0.0), 0.0, seed=1) == 1
+
+
+def test_the_ring_search_report_has_every_variant_and_band(capsys):
+    rs = _load("ring_search")
+    assert rs.main(["--searches", "40", "--variants", '{"default": {}, "tour": {"tour": true}}']) == 0
+    out = capsys.readouterr().out
+    assert out.count("all") == 2 and "default:" in out and "tour:" in out
+    assert "found" in out and "(a miss counted as the budget, 60)" in out
+    with pytest.raises(SystemExit) as e:
+        rs.main(["--searches", "0"])
+    assert e.value.code == 2
+    assert "--searches must be 1 or more" in capsys.readouterr().err
