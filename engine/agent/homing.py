@@ -110,8 +110,8 @@ class HomingConfig:
     points, where by default the nearest point left comes next, which often lies behind
     the robot (half a circle of turns for a few inches). ``benchmarks/ring_search.py``
     compares the orders in free space; docs/agent.md has what it does in whole runs:
-    E5's trials 5-9 from a median of 4.1 times the oracle to 3.4 over 90 seeds, and E6
-    worse.
+    E5's trials 5-9 from a median of 4.1 times the oracle to 3.5 over 150 seeds (the
+    paired geometric mean 0.92, within the spread between seeds), and E6 worse.
     """
 
     enabled: bool = True
