@@ -392,12 +392,9 @@ class Homing:
 
     def _waypoints(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
         """Where to look, in order: the remembered position, then rings around it."""
-        gx, gy = goal
-        out = [(gx, gy)]
+        out = [goal]
         for radius, n in zip(self.config.rings, self.config.ring_points):
-            for k in range(n):
-                a = 2 * math.pi * k / n
-                out.append((gx + radius * math.cos(a), gy + radius * math.sin(a)))
+            out.extend(_ring(goal, radius, n))
         return out
 
     def _tour(self, goal: tuple[float, float], heading: float) -> list[tuple[float, float]]:
@@ -405,7 +402,6 @@ class Homing:
         point of each ring nearest that bearing, round the outermost ring to the left from
         there, then the inner rings' other points, outer ring first, each ring to the right
         (back the way the round came)."""
-        gx, gy = goal
         rings = list(zip(self.config.rings, self.config.ring_points))
         out: list[tuple[float, float]] = []
         after: list[tuple[float, float]] = []
@@ -413,8 +409,7 @@ class Homing:
             if not n:
                 continue
             first = min(range(n), key=lambda k: abs(_wrap(2 * math.pi * k / n - heading)))
-            points = [(gx + radius * math.cos(2 * math.pi * k / n), gy + radius * math.sin(2 * math.pi * k / n))
-                      for k in ((first + j) % n for j in range(n))]
+            points = _ring(goal, radius, n, first)
             if i == len(rings) - 1:
                 out.extend(points)
             else:
@@ -552,6 +547,14 @@ def check_settings(settings: Mapping[str, Any]) -> None:
     if len(rings) != len(points):
         raise ValueError(f"rings ({len(rings)}) and ring_points ({len(points)}) must have as many "
                          "entries, one number of points per ring")
+
+
+def _ring(goal: tuple[float, float], radius: float, n: int, first: int = 0) -> list[tuple[float, float]]:
+    """The ``n`` points evenly round ``goal`` at ``radius``, the first at angle ``first``/``n`` of a
+    circle from the frame's x axis, then to the left."""
+    gx, gy = goal
+    return [(gx + radius * math.cos(a), gy + radius * math.sin(a))
+            for a in (2 * math.pi * ((first + j) % n) / n for j in range(n))]
 
 
 def longest_drive(motions: Mapping[str, tuple[float, float]], allowed: Callable[[str], bool]) -> str | None:
