@@ -37,14 +37,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from benchmarks.common import variants as parse_variants
 from engine.agent.homing import Homing, HomingConfig
 from sbl_lang.terms import Percept, Scene
+from worlds.physics import motions
 from worlds.platform import covers
-from worlds.spec import PlatformSpec
+from worlds.spec import DEFAULT_ACTIONS, PlatformSpec, RobotSpec
 
-MOTIONS = {"forward": (6.0, 0.0), "backward": (-4.0, 0.0), "left": (0.0, 30.0), "right": (0.0, -30.0)}
+ROBOT = RobotSpec()
+#: what each of the arena's default actions commands (inches ahead, degrees left), as World.motions
+MOTIONS = {a: (m.distance, m.turn) for a, m in motions(ROBOT).items() if a in DEFAULT_ACTIONS}
 DRIVE_NOISE = 0.29 / 5.98  # the share of a drive's length, one standard deviation
 TURN_NOISE = 2.1 / 30.1  # the share of a turn
 MEDIAN, SPREAD = 11.6, math.log(15.3 / 7.9) / 1.349  # the arrivals' median and log-normal sigma
-RADIUS = 2.5  # the robot's disc
 BANDS = ((0, 6), (6, 9), (9, 12), (12, 15), (15, math.inf))
 DEFAULT_VARIANTS = '{"default": {}, "tour": {"tour": true}}'
 
@@ -57,10 +59,10 @@ def search(config: HomingConfig, offset: tuple[float, float], heading: float, se
     h.filter.at((0.0, 0.0, heading))
     h.goal, h.goal_variance = (0.0, 0.0), 1.0
     h._update_estimate(None)
-    platform = PlatformSpec(offset, (6.0, 6.0))
+    platform = PlatformSpec(offset)  # the arena's size, 6 inches square
     x, y, th = 0.0, 0.0, heading
     for n in range(config.budget + 1):
-        if covers(x, y, RADIUS, platform):
+        if covers(x, y, ROBOT.radius, platform):
             return n
         action, _missed = h.choose(lambda a: True)
         if action is None:
