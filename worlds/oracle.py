@@ -10,6 +10,11 @@ each action in an empty space: in free space pymunk's motion does not depend on
 where it starts); a move that touches or may touch a wall is driven in pymunk,
 noise-free, from its exact pose. The answer is the search depth at which a pose
 first covers the platform: the physical limit for actions per trial.
+
+The search depends on the pose, the platform and the actions alone (the walls are
+the oracle's spec's, which an arena never changes), so each answer is kept: a run's
+trials from one start to one platform search once (E5's nine trials, three starts,
+search three times instead of nine; the search was two thirds of a run's time).
 """
 
 from __future__ import annotations
@@ -43,7 +48,8 @@ class ArenaOracle:
         self.radius = spec.robot.radius
         self.inner = [w.rect for w in spec.walls if w.side is None]
         self.free = self._free_motions()
-        self.simulated = 0  # moves driven in pymunk by the last search
+        self.simulated = 0  # moves driven in pymunk by the last search (0 when it was kept)
+        self._answers: dict[tuple[Pose, PlatformSpec, tuple[str, ...]], int | None] = {}
 
     def _free_motions(self) -> dict[str, tuple[float, float, float]]:
         """Each action's motion in free space, in the robot's frame: ahead, leftward, turn."""
@@ -63,8 +69,14 @@ class ArenaOracle:
 
     def fewest(self, pose: Pose, platform: PlatformSpec, actions: tuple[str, ...]) -> int | None:
         """The depth of the shallowest pose covering ``platform``; None if none within max_depth."""
-        r = self.radius
+        key = (tuple(pose), platform, tuple(actions))
         self.simulated = 0
+        if key not in self._answers:
+            self._answers[key] = self._search(pose, platform, actions)
+        return self._answers[key]
+
+    def _search(self, pose: Pose, platform: PlatformSpec, actions: tuple[str, ...]) -> int | None:
+        r = self.radius
         if covers(pose[0], pose[1], r, platform):
             return 0
         seen = {self._key(pose, pose)}

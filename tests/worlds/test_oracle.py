@@ -122,3 +122,25 @@ def test_a_simulated_move_depends_on_the_pose_alone():
     first = oracle.move((20.0, 2.5, 200.0), "forward")  # pressed into the south wall
     oracle.move((24.0, 2.5, 200.0), "forward")
     assert oracle.move((20.0, 2.5, 200.0), "forward") == first
+
+
+def test_an_answer_is_kept_per_pose_platform_and_actions():
+    """A second search from the same pose to the same platform is the first's answer,
+    without driving; another platform or another set of actions is searched anew."""
+    spec = replace(quiet_spec(), camera=CameraSpec(enabled=False))
+    oracle = ArenaOracle(spec)
+    actions = ("forward", "backward", "left", "right")
+    near, far = PlatformSpec((24.0, 20.0), (4.0, 4.0)), PlatformSpec((40.0, 40.0), (4.0, 4.0))
+    pose = (24.0, 6.0, 90.0)
+    first = oracle.fewest(pose, near, actions)
+    assert first == ArenaOracle(spec).fewest(pose, near, actions) == 2
+    assert oracle.fewest(pose, near, actions) == first
+    wall = (24.0, 3.0, 270.0)  # facing the south wall: the search drives moves in pymunk
+    assert oracle.fewest(wall, far, actions) is not None
+    assert oracle.simulated > 0
+    oracle.fewest(wall, far, actions)
+    assert oracle.simulated == 0
+    assert oracle.fewest(pose, far, actions) == ArenaOracle(spec).fewest(pose, far, actions)
+    assert oracle.fewest(pose, far, actions) > first
+    # without backward and right, the same platform needs no fewer actions
+    assert oracle.fewest(pose, near, ("forward", "left")) == 2
