@@ -19,11 +19,15 @@ late trials and its t statistic, the runs better and worse. A run is chaotic (on
 different action in trial 1 changes every trial after it), so a difference means
 something only over many seeds; docs/agent.md reports 30-90.
 
+With ``--plot FILE.png`` it also draws, per variant, the late trials over the
+oracle of every run sorted (the share of runs at or below each ratio, with the
+target of 2 marked) and the median actions of each trial against the oracle's.
+
     python benchmarks/water_maze.py [WORLD] [--seeds 1-30] [--jobs N] [--trials 9]
-        [--late 5-9] [--variants JSON] [--save FILE] [--against FILE]
+        [--late 5-9] [--variants JSON] [--save FILE] [--against FILE] [--plot FILE]
 
 for example ``--variants '{"default": {}, "sweep": {"sweep": 150, "tried_by_homing": true}}'``.
-About 40 seconds a run of 9 trials on one core of a 2-core machine of 2026.
+About 10 seconds a run of 9 trials on one core of a 2-core machine of 2026.
 """
 
 from __future__ import annotations
@@ -47,7 +51,7 @@ from tqdm import tqdm
 from benchmarks.common import geometric_mean_t, load_world_or_exit, seed_list, variants
 from engine.agent import Agent, AgentConfig
 from engine.agent.homing import HomingConfig
-from sbl_lang.files import write_atomic
+from sbl_lang.files import write_atomic, write_bytes_atomic
 from worlds import load_world
 
 FORMAT = "sbl water_maze runs 1"
@@ -166,6 +170,59 @@ def paired(name: str, runs: dict[int, dict], base_name: str, base: dict[int, dic
     return [line]
 
 
+def plot(every: dict[str, dict[int, dict]], late: tuple[int, int], world: str) -> bytes:
+    """The PNG of ``--plot``: the late trials over the oracle per run, sorted, and the median
+    actions per trial, one line per variant."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), dpi=100)
+    trials = 0
+    for name, rs in every.items():
+        ratios = sorted(x for x in (late_ratio(rs[s], late) for s in sorted(rs)) if not math.isnan(x))
+        if ratios:
+            shares = [(i + 1) / len(ratios) for i in range(len(ratios))]
+            left.step(ratios, shares, where="post",
+                      label=f"{name} (median {statistics.median(ratios):.2f}, {len(ratios)} runs)")
+        runs = [rs[s] for s in sorted(rs)]
+        trials = max(trials, len(runs[0]["actions"]))
+        xs = range(1, len(runs[0]["actions"]) + 1)
+        right.plot(xs, [statistics.median(r["actions"][i] for r in runs) for i in range(len(xs))],
+                   "o-", label=name)
+    oracle = []
+    for i in range(trials):
+        known = [r["oracle"][i] for rs in every.values() for r in rs.values()
+                 if i < len(r["oracle"]) and r["oracle"][i] is not None]
+        oracle.append(statistics.median(known) if known else math.nan)
+    right.plot(range(1, trials + 1), oracle, "s--", color="grey", label="oracle")
+    left.axvline(2.0, color="grey", linestyle=":", label="the target: 2")
+    left.set_xscale("log")
+    left.xaxis.set_major_locator(FixedLocator([1, 1.5, 2, 3, 5, 10, 20, 50, 100]))
+    left.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    left.xaxis.set_minor_formatter(NullFormatter())
+    left.set_xlabel(f"{span(late)}: actions over the oracle's (log scale)")
+    left.set_ylabel("share of runs at or below")
+    left.set_title(f"{world}: each run's {span(late)}")
+    right.set_yscale("log")
+    right.set_xticks(range(1, trials + 1))
+    right.set_xlabel("trial")
+    right.set_ylabel("median actions (log scale)")
+    right.set_title("actions per trial, median over the runs")
+    for ax in (left, right):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue()
+
+
 def late_range(text: str) -> tuple[int, int]:
     """``--late``: a range of trials such as 5-9 (or one trial)."""
     lo, dash, hi = text.partition("-")
@@ -216,6 +273,8 @@ def main(argv: list[str] | None = None) -> None:
                "  python benchmarks/water_maze.py --seeds 1-30 --against e5.json \\\n"
                "      --variants '{\"sweep\": {\"sweep\": 150, \"tried_by_homing\": true}}'\n"
                "      homing settings against saved runs, paired by seed\n"
+               "  python benchmarks/water_maze.py --seeds 1-10 --plot e5.png\n"
+               "      the runs drawn as well: each run's late trials, the median of each trial\n"
                "Ctrl-C stops the runs; the summary (and --save) is of the runs finished.")
     ap.add_argument("world", nargs="?", default=None,
                     help="an arena script (default: the built-in water maze, E5; "
@@ -232,6 +291,8 @@ def main(argv: list[str] | None = None) -> None:
                          "the baseline (default: the default settings alone)")
     ap.add_argument("--save", metavar="FILE", help="write every run to FILE (JSON) for a later --against")
     ap.add_argument("--against", metavar="FILE", help="pair the runs with those saved in FILE by --save")
+    ap.add_argument("--plot", metavar="FILE", help="draw the runs into FILE (PNG): each run's late trials "
+                                                    "over the oracle, sorted, and the median actions per trial")
     args = ap.parse_args(argv)
     if args.jobs < 1 or args.trials < 1:
         ap.error("--jobs and --trials must be at least 1")
@@ -241,10 +302,11 @@ def main(argv: list[str] | None = None) -> None:
         ap.error("--seeds names a seed twice")
     world_name = load_world_or_exit(args.world).name  # a file that does not load stops here
     saved = load_saved(args.against, world_name, args.trials) if args.against else {}
-    if args.save:
-        target = Path(args.save)
-        if target.is_dir() or not (target.parent if str(target.parent) else Path(".")).is_dir():
-            ap.error(f"--save {args.save}: not a file in an existing folder")
+    for option, value in (("--save", args.save), ("--plot", args.plot)):
+        target = Path(value) if value else None
+        if target is not None and (target.is_dir()
+                                   or not (target.parent if str(target.parent) else Path(".")).is_dir()):
+            ap.error(f"{option} {value}: not a file in an existing folder")
 
     jobs = [(name, seed, args.world, args.variants[name], args.trials)
             for name in args.variants for seed in args.seeds]
@@ -280,8 +342,12 @@ def main(argv: list[str] | None = None) -> None:
         print("\n".join(summary(name, rs, args.late, world_name)))
         if name != base_name:
             print("\n".join(paired(name, rs, base_name, every[base_name], args.late)))
+    if args.plot:
+        write_bytes_atomic(args.plot, plot(every, args.late, world_name))
     if args.save:
         print(f"\nthe runs are in {args.save}")
+    if args.plot:
+        print(f"the plot is in {args.plot}")
     if interrupted:
         sys.exit(130)
 

@@ -8,6 +8,7 @@ import sys
 from collections import Counter
 from pathlib import Path
 
+import cv2
 import pytest
 
 from engine import Learner
@@ -261,9 +262,15 @@ def test_the_water_maze_runs_are_the_runs_sbl_run_makes(tmp_path, capsys):
     mean = (own[2].actions / own[2].oracle + own[4].actions / own[4].oracle) / 2
     assert f"default: 2 runs of water_maze; trial 1 over the oracle: mean {mean:.2f}" in out
     assert json.loads(saved.read_text())["runs"]["default"]["2"]["actions"] == [own[2].actions]
-    wm.main(["--seeds", "2,4", "--trials", "1", "--late", "1", "--jobs", "1", "--against", str(saved)])
+    picture = tmp_path / "runs.png"
+    wm.main(["--seeds", "2,4", "--trials", "1", "--late", "1", "--jobs", "1", "--against", str(saved),
+             "--plot", str(picture)])
     out = capsys.readouterr().out
     assert "against saved default: geometric mean of the ratios 1.000 (t 0.00 over 2 seeds)" in out
+    assert f"the plot is in {picture}" in out
+    image = cv2.imread(str(picture))
+    assert image is not None and image.shape == (420, 1100, 3)  # the two panels, 11 x 4.2 inches
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary left
 
 
 def test_the_water_maze_summary_counts_what_issue_5_asks():
@@ -299,6 +306,7 @@ def test_the_water_maze_summary_counts_what_issue_5_asks():
     (["--against", "{tmp}/bad.json"], "not JSON (Expecting value at line 1 column 1)"),
     (["--against", "{tmp}/other.json"], "runs of grid_maze with 9 trials, not of water_maze with 9"),
     (["--against", "{tmp}/none.json"], "No such file or directory"),
+    (["--plot", "{tmp}/no/such/folder/e5.png"], "--plot {tmp}/no/such/folder/e5.png: not a file in an existing folder"),
 ])
 def test_the_water_maze_refuses_what_it_cannot_use_before_running(args, says, tmp_path, capsys):
     (tmp_path / "bad.json").write_text("nope\n")
@@ -307,7 +315,7 @@ def test_the_water_maze_refuses_what_it_cannot_use_before_running(args, says, tm
     with pytest.raises(SystemExit) as e:
         _load("water_maze").main([a.replace("{tmp}", str(tmp_path)) for a in args])
     assert e.value.code == 2
-    assert says in capsys.readouterr().err
+    assert says.replace("{tmp}", str(tmp_path)) in capsys.readouterr().err
 
 
 def test_ctrl_c_stops_the_water_maze_runs_and_keeps_the_finished_ones(tmp_path):
