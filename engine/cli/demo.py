@@ -1,4 +1,4 @@
-"""``sbl demo``: the paper's fixed-platform water maze (E5) on the built-in arena, in a few minutes."""
+"""``sbl demo``: the paper's fixed-platform water maze (E5) on the built-in arena, in under a minute."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "demo",
-        help="watch SBL learn the water maze from nothing (the main job; a few minutes)",
+        help="watch SBL learn the water maze from nothing (the main job; under a minute)",
         description=(
             "Run the paper's fixed-platform water maze (experiment E5, §5.3) in the built-in "
             "arena: 9 trials, the start moved at trials 1, 4 and 7, 10 random actions after "
