@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> None:
             if t is None or int(step) in skip:
                 continue
             dh = math.degrees(math.atan2(math.sin(heading - t[2]), math.cos(heading - t[2])))
-            rows.append((int(step), math.hypot(x - t[0], y - t[1]), abs(dh)))
+            rows.append((int(step), math.hypot(x - t[0], y - t[1]), abs(dh), x, y, t[0], t[1]))
     print(f"{world.name}, seed {args.seed}: actions per trial {' '.join(map(str, actions))}")
     if not rows:
         print("the map is empty")
@@ -100,6 +100,14 @@ def main(argv: list[str] | None = None) -> None:
             print(
                 f"{lo:>9}-{lo + BLOCK - 1:<10} {int(sel.sum()):>6} {np.median(a[sel, 1]):>19.1f} in"
             )
+    turn, shift = rigid_fit(a[:, 3:5], a[:, 5:7])
+    fitted = a[:, 3:5] @ rotation(turn).T + shift
+    after = np.hypot(*(fitted - a[:, 5:7]).T)
+    print(
+        f"the map turned by {math.degrees(turn):.1f} deg and shifted by ({shift[0]:.1f}, "
+        f"{shift[1]:.1f}) in to fit the truth best (least squares): position error median "
+        f"{np.median(after):.1f} in (90th percentile {np.percentile(after, 90):.1f})"
+    )
     platform = world.platform
     if h.goal is not None and platform is not None:
         px, py, _ = in_frame((*platform.centre, 0.0), origin)
@@ -107,6 +115,22 @@ def main(argv: list[str] | None = None) -> None:
             f"the goal remembered at ({h.goal[0]:.1f}, {h.goal[1]:.1f}), the platform's centre at "
             f"({px:.1f}, {py:.1f}): {math.hypot(h.goal[0] - px, h.goal[1] - py):.1f} in apart"
         )
+        gx, gy = rotation(turn) @ np.array(h.goal) + shift
+        print(f"  with the map's fit applied to the goal: {math.hypot(gx - px, gy - py):.1f} in apart")
+
+
+def rotation(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def rigid_fit(points: np.ndarray, truth: np.ndarray) -> tuple[float, np.ndarray]:
+    """The turn (radians) and shift that bring ``points`` nearest ``truth`` in least squares
+    (the 2-D Procrustes problem without scaling: Kabsch 1976)."""
+    mp, mt = points.mean(axis=0), truth.mean(axis=0)
+    p, t = points - mp, truth - mt
+    angle = math.atan2(float((p[:, 0] * t[:, 1] - p[:, 1] * t[:, 0]).sum()), float((p * t).sum()))
+    return angle, mt - rotation(angle) @ mp
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from collections import Counter
 from pathlib import Path
 
 import cv2
+import numpy as np
 import pytest
 
 from engine import Learner
@@ -69,6 +70,24 @@ def test_the_map_error_measurement_compares_the_map_with_the_true_pose_in_the_ag
     first = next(line for line in out if line.strip().startswith("0-99"))
     assert int(first.split()[1]) == poses
     assert float(first.split()[2]) < 4.0
+    fit = next(line for line in out if line.startswith("the map turned by"))
+    assert abs(float(fit.split()[4])) < 10  # 30 actions from the origin: hardly turned
+
+
+def test_the_map_fit_recovers_a_turn_and_a_shift():
+    """Points turned by 20 degrees and shifted by (3, -4) are fitted back exactly; the fit of
+    noisy points leaves no more error than no fit (the identity is one of the fits it weighs)."""
+    me = _load("map_error")
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-20, 20, size=(50, 2))
+    truth = points @ me.rotation(math.radians(20)).T + np.array([3.0, -4.0])
+    turn, shift = me.rigid_fit(points, truth)
+    assert math.degrees(turn) == pytest.approx(20.0)
+    assert shift == pytest.approx([3.0, -4.0])
+    noisy = truth + rng.normal(0, 2, size=truth.shape)
+    turn, shift = me.rigid_fit(points, noisy)
+    fitted = points @ me.rotation(turn).T + shift
+    assert ((fitted - noisy) ** 2).sum() <= ((points - noisy) ** 2).sum()
 
 
 def test_the_drive_measurement_follows_every_drive_along_the_robots_heading():
