@@ -5,7 +5,11 @@ one per kind of view (a scene is added only if no similar one is listed);
 meeting a similar scene on the goal counts a success, reaching a listed scene
 without the goal signal counts a failure. The agent tracks the scene with the
 best success ratio; when every listed scene has been tried in vain it
-concludes that the goal moved. Pure: no world, no randomness.
+concludes that the goal moved. With ``forget_moved`` the scenes listed when it
+concluded so are forgotten for tracking (the paper, §1: the robot "will first be
+surprised and then gradually forget the old goal") until one is met on the goal
+again: after a second move only the scenes found since the first are tried.
+Pure: no world, no randomness.
 """
 
 from __future__ import annotations
@@ -75,6 +79,10 @@ class GoalList:
     failed: set[str] = field(default_factory=set)
     moved: bool = False
     current: str | None = None
+    #: forget, for tracking, the scenes listed when the goal was concluded moved
+    forget_moved: bool = False
+    #: the scenes listed when the goal was last concluded moved, not met on the goal since
+    stale: set[str] = field(default_factory=set)
 
     # ---- similarity
     def _view(self, percepts: Iterable[Percept]) -> dict[str, dict[str, float]]:
@@ -119,6 +127,8 @@ class GoalList:
         self.tried.clear()
         self.failed.clear()
         g = self.find_similar(scene)
+        if g is not None:
+            self.stale.discard(g.name)
         if g is None:
             name = self._new_name()
             self.goals.append(Goal(name, scene.percepts, 1, 0))
@@ -144,9 +154,13 @@ class GoalList:
 
     def _moved_if_all_tried(self, step: int) -> list[GoalEvent]:
         """Every listed scene tried in vain, failed or given up, in any order: the goal moved."""
-        if self.goals and all(g.name in self.tried for g in self.goals):
+        if self.goals and all(g.name in self.tried or self.forgotten(g.name) for g in self.goals):
             return [self._conclude_moved(step)]
         return []
+
+    def forgotten(self, name: str) -> bool:
+        """``forget_moved``: listed when the goal was last concluded moved, not met on it since."""
+        return self.forget_moved and name in self.stale
 
     def _conclude_moved(self, step: int) -> GoalEvent:
         """Every listed scene was tried in vain: the goal moved.
@@ -155,6 +169,7 @@ class GoalList:
         after the move: each gets at least as many failures as successes.
         """
         self.moved = True
+        self.stale = {g.name for g in self.goals}
         for i, g in enumerate(self.goals):
             if g.failures < g.successes:
                 self.goals[i] = Goal(g.name, g.percepts, g.successes, g.successes)
@@ -168,10 +183,9 @@ class GoalList:
         return self._moved_if_all_tried(step)
 
     def best(self) -> Goal | None:
-        """The untried goal scene with the best success ratio (ties: more successes, then name).
-
-        """
-        candidates = [g for g in self.goals if g.name not in self.tried]
+        """The untried goal scene with the best success ratio (ties: more successes, then name),
+        not forgotten."""
+        candidates = [g for g in self.goals if g.name not in self.tried and not self.forgotten(g.name)]
         if not candidates or self.moved:
             return None
         return max(candidates, key=lambda g: (success_ratio(g), g.successes, _neg_name(g.name)))

@@ -102,7 +102,10 @@ class HomingConfig:
     (engine/agent/sweep.py) once the goal is concluded moved, before the place search
     (0: never; 150 is what was measured). docs/agent.md has what they do together: E6's
     new place found sooner than trial 1 after 31 of 48 moves instead of 20, and E5's
-    trials 5-9 a tenth longer.
+    trials 5-9 a tenth longer. ``forget_moved`` (off by default) acts on the goal list
+    (engine/agent/goals.py): the scenes listed when the goal was concluded moved are not
+    tracked again, nor needed for the next "moved", until one is met on the goal again,
+    so after a second move the first place's scenes are not tried one by one.
 
     ``tour`` (off by default) orders the search round the remembered position to cost
     fewer turns: from it straight on, along the heading, to the nearest point of each
@@ -136,6 +139,7 @@ class HomingConfig:
     start_within: int = 0
     sweep: int = 0
     tried_by_homing: bool = False
+    forget_moved: bool = False
     tour: bool = False
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 

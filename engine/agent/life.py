@@ -131,7 +131,8 @@ class Agent:
         self.learner = learner or Learner(learner_config_for(world))
         self.rng = np.random.default_rng(self.config.seed)
         self.explorer = Explorer(self.rng)
-        self.goals = GoalList(self.learner.model.goals, self.config.similarity, self._relevant_anywhere)
+        self.goals = GoalList(self.learner.model.goals, self.config.similarity, self._relevant_anywhere,
+                              forget_moved=self.config.homing.forget_moved)
         self.planner = Planner(self.learner, self.config.plan, self._advice_cost, self._relevant_anywhere)
         self._log = log or (lambda record: None)
         self.scene: Scene | None = None
@@ -346,7 +347,7 @@ class Agent:
         """
         out = set(self.goal_places.get(target.name, ()))
         for g in self.goals.goals:
-            if g.name not in self.goals.failed:
+            if g.name not in self.goals.failed and not self.goals.forgotten(g.name):
                 out |= self.goal_places.get(g.name, set())
         return out
 

@@ -76,6 +76,42 @@ def test_scenes_given_up_and_failed_together_mean_the_goal_moved():
     assert [e.kind for e in gl.give_up("b", step=11)] == ["goal-moved"]
 
 
+def _moved_then_found_elsewhere(forget: bool) -> GoalList:
+    """Scenes a and b tried in vain (the goal moved), then the goal found at a new view."""
+    gl = GoalList([Goal("a", SCENES["corner"].percepts, 5, 0), Goal("b", SCENES["wall"].percepts, 2, 0)],
+                  forget_moved=forget)
+    gl.on_reached_without_goal("a", step=10)
+    gl.on_reached_without_goal("b", step=11)
+    assert gl.moved
+    assert gl.on_goal(SCENES["far"], step=30).goal == "g3"
+    return gl
+
+
+def test_scenes_listed_when_the_goal_moved_are_forgotten_for_tracking_with_the_option():
+    """After a second move only the scene found since the first is tried: one failure of it
+    concludes "moved" again (without the option a and b must be tried once more first)."""
+    gl = _moved_then_found_elsewhere(forget=True)
+    assert gl.best().name == "g3"
+    gl.tried.clear()  # a new trial
+    events = gl.on_reached_without_goal("g3", step=40)
+    assert [e.kind for e in events] == ["goal-failure", "goal-moved"]
+    assert gl.best() is None
+
+    gl = _moved_then_found_elsewhere(forget=False)
+    gl.tried.clear()
+    assert [e.kind for e in gl.on_reached_without_goal("g3", step=40)] == ["goal-failure"]
+    assert not gl.moved and gl.best().name in ("a", "b")
+
+
+def test_a_forgotten_scene_met_on_the_goal_again_is_tracked_again():
+    gl = _moved_then_found_elsewhere(forget=True)
+    assert gl.forgotten("a") and gl.forgotten("b")
+    assert gl.on_goal(SCENES["corner2"], step=31).kind == "goal-success"  # a's view, on the goal
+    assert not gl.forgotten("a") and gl.forgotten("b")
+    gl.tried.add("g3")
+    assert gl.best().name == "a"
+
+
 def test_goal_scenes_are_kept_in_the_learners_model_and_saved():
     from engine import Learner
 
