@@ -8,7 +8,8 @@ state only the parts of the claim that do hold, so that a change that breaks
 them shows: trial 1 finds the platform by exploration alone, the agent records
 goal scenes there and plans (homes) towards the goal afterwards, it reaches the
 platform in most trials, and trials 5-9 take fewer actions than trial 1. For E6
-(the platform moved) with the sweep, the first move is concluded and the new place found.
+(the platform moved) with the sweep, the first move is concluded and the new place found,
+and with ``forget_moved`` as well the second move is concluded without the first place's scenes.
 """
 
 from __future__ import annotations
@@ -60,3 +61,31 @@ def test_e6_with_the_sweep_the_first_move_is_concluded_and_the_new_place_found(s
     after = fourth[kinds.index("goal-moved"):]
     assert any(r["kind"] == "action" and r["via"] == "sweep" for r in after)
     assert agent.trials[3].reached, [t.actions for t in agent.trials]
+
+
+@pytest.mark.slow
+def test_e6_forgetting_the_first_places_scenes_concludes_the_second_move_within_its_trial():
+    """E6, seed 3, with the two options and ``forget_moved``: after the second move (trial 7)
+    no scene listed when the first move was concluded is tracked, and "moved" is concluded in
+    trial 7. Without ``forget_moved`` (the same seed) the first place's scenes are tracked one by
+    one in trial 7 and "moved" is not concluded there (docs/agent.md: over E6 seeds 1-48 the
+    new place is then found sooner than trial 1 after 68 of 96 moves against 59)."""
+    def run(forget: bool) -> list[dict]:
+        log: list[dict] = []
+        config = AgentConfig(seed=3)
+        config.homing = HomingConfig(tried_by_homing=True, sweep=150, forget_moved=forget)
+        Agent(load_world("examples/worlds/water_maze_moved.sbl"), config=config,
+              log=log.append).run_trials(7)
+        return log
+
+    for forget in (True, False):
+        log = run(forget)
+        first_moved = next(i for i, r in enumerate(log) if r["kind"] == "goal-moved")
+        old = {r["goal"] for r in log[:first_moved] if r["kind"] == "goal-added"}
+        seventh = [r for r in log if r.get("trial") == 7]
+        tracked = {r["goal"] for r in seventh if r["kind"] == "goal-tracking"}
+        concluded = any(r["kind"] == "goal-moved" for r in seventh)
+        if forget:
+            assert concluded and not tracked & old, (tracked, old)
+        else:
+            assert not concluded and tracked & old, (tracked, old)
