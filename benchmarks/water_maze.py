@@ -26,7 +26,7 @@ target of 2 marked) and the median actions of each trial against the oracle's.
     python benchmarks/water_maze.py [WORLD] [--seeds 1-30] [--jobs N] [--trials 9]
         [--late 5-9] [--variants JSON] [--save FILE] [--against FILE] [--plot FILE]
 
-for example ``--variants '{"default": {}, "sweep": {"sweep": 150, "tried_by_homing": true}}'``.
+for example ``--variants '{"default": {}, "tour": {"tour": true}}'``.
 About 10 seconds a run of 9 trials on one core of a 2-core machine of 2026.
 """
 
@@ -267,11 +267,11 @@ def main(argv: list[str] | None = None) -> None:
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n"
                "  python benchmarks/water_maze.py --seeds 1-90 --save e5.json\n"
-               "      E5 with the defaults (about half an hour on two cores)\n"
+               "      E5 with the defaults (about a quarter of an hour on two cores)\n"
                "  python benchmarks/water_maze.py examples/worlds/water_maze_moved.sbl --seeds 1-24\n"
                "      E6: the moves found in fewer actions than trial 1\n"
                "  python benchmarks/water_maze.py --seeds 1-30 --against e5.json \\\n"
-               "      --variants '{\"sweep\": {\"sweep\": 150, \"tried_by_homing\": true}}'\n"
+               "      --variants '{\"no sweep\": {\"sweep\": 0, \"tried_by_homing\": false}}'\n"
                "      homing settings against saved runs, paired by seed\n"
                "  python benchmarks/water_maze.py --seeds 1-10 --plot e5.png\n"
                "      the runs drawn as well: each run's late trials, the median of each trial\n"

@@ -8,7 +8,8 @@ best success ratio; when every listed scene has been tried in vain it
 concludes that the goal moved. With ``forget_moved`` the scenes listed when it
 concluded so are forgotten for tracking (the paper, §1: the robot "will first be
 surprised and then gradually forget the old goal") until one is met on the goal
-again: after a second move only the scenes found since the first are tried.
+again: after a second move only the scenes found since the first are tried (off
+here, the paper's plain rule; the agent turns it on, ``HomingConfig.forget_moved``).
 Pure: no world, no randomness.
 """
 

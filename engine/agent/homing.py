@@ -95,17 +95,18 @@ class HomingConfig:
     0: always). docs/agent.md has what they do: together they take the arena's E5
     from a median of 3.9 times the oracle to 3.4 over 30 seeds, and make E6 worse.
 
-    Two more, off by default, serve the hidden goal after it moved (engine/agent/life.py):
-    ``tried_by_homing``, the goal scenes met on the signal within the rings of the
-    remembered goal count as tried when homing went round it in vain in a trial begun at
-    a known start; ``sweep``, the actions a trial may spend sweeping the box lane by lane
-    (engine/agent/sweep.py) once the goal is concluded moved, before the place search
-    (0: never; 150 is what was measured). docs/agent.md has what they do together: E6's
-    new place found sooner than trial 1 after 31 of 48 moves instead of 20, and E5's
-    trials 5-9 a tenth longer. ``forget_moved`` (off by default) acts on the goal list
-    (engine/agent/goals.py): the scenes listed when the goal was concluded moved are not
-    tracked again, nor needed for the next "moved", until one is met on the goal again,
-    so after a second move the first place's scenes are not tried one by one.
+    Three more serve the hidden goal after it moved (engine/agent/life.py), on by
+    default since they were measured together (off before): ``tried_by_homing``, the goal
+    scenes met on the signal within the rings of the remembered goal count as tried when
+    homing went round it in vain in a trial begun at a known start; ``sweep``, the actions
+    a trial may spend sweeping the box lane by lane (engine/agent/sweep.py) once the goal
+    is concluded moved, before the place search (0: never; 150, the default, is what was
+    measured); ``forget_moved``, on the goal list (engine/agent/goals.py): the scenes
+    listed when the goal was concluded moved are not tracked again, nor needed for the
+    next "moved", until one is met on the goal again, so after a second move the first
+    place's scenes are not tried one by one. docs/agent.md has what they do: E6's new
+    place found sooner than trial 1 after 68 of 96 moves (seeds 1-48) instead of 36, and
+    E5's trials 5-9 as before (seeds 1-150, the paired geometric mean 1.03).
 
     ``tour`` (off by default) orders the search round the remembered position to cost
     fewer turns: from it straight on, along the heading, to the nearest point of each
@@ -137,9 +138,9 @@ class HomingConfig:
     drift: float = 0.0
     anchor_start: bool = False
     start_within: int = 0
-    sweep: int = 0
-    tried_by_homing: bool = False
-    forget_moved: bool = False
+    sweep: int = 150
+    tried_by_homing: bool = True
+    forget_moved: bool = True
     tour: bool = False
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 

@@ -28,8 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=(
             "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
             "  sbl run examples/worlds/water_maze_moved.sbl --trials 9 --out runs/e6\n"
-            "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=150 \\\n"
-            "      --homing tried_by_homing=true\n"
+            "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=0 \\\n"
+            "      --homing tried_by_homing=false --homing forget_moved=false\n"
+            "      (E6 without the settings that serve a platform that moves)\n"
             "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl\n"
             "  sbl run examples/worlds/walkthrough.sbl --goal examples/goals/walkthrough.sbl --steps 100"
         ),
@@ -51,8 +52,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--save", metavar="OUT", help="save the learned model to OUT")
     p.add_argument("--out", metavar="DIR", help="folder for model, event log, trials.csv, pictures")
     p.add_argument("--homing", type=homing_setting, action="append", default=[], metavar="NAME=VALUE",
-                   help="a homing setting (HomingConfig in engine/agent/homing.py), e.g. sweep=150, "
-                        "tried_by_homing=true or rings=4,8; repeat for more (docs/agent.md has what "
+                   help="a homing setting (HomingConfig in engine/agent/homing.py), e.g. sweep=0, "
+                        "tour=true or rings=4,8; repeat for more (docs/agent.md has what "
                         "each does)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)

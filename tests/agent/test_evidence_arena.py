@@ -44,11 +44,11 @@ def test_e5_in_the_arena_trial_1_explores_then_goal_scenes_are_tracked(seed):
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_e6_with_the_sweep_the_first_move_is_concluded_and_the_new_place_found(seed):
-    """E6 (the platform moved at trial 4) with the two options off by default
-    (``HomingConfig(tried_by_homing=True, sweep=150)``): homing goes round the old place
+    """E6 (the platform moved at trial 4) with the settings for a platform that moves
+    (``HomingConfig(tried_by_homing=True, sweep=150)``, the defaults): homing goes round the old place
     in vain, the goal scenes met there count as tried, the agent concludes the platform
     moved within the trial, sweeps the box and reaches the new place. (Whether that is in
-    fewer actions than trial 1 depends on trial 1: docs/agent.md gives 31 of 48 moves.)"""
+    fewer actions than trial 1 depends on trial 1: docs/agent.md gives 68 of 96 moves.)"""
     log: list[dict] = []
     config = AgentConfig(seed=seed)
     config.homing = HomingConfig(tried_by_homing=True, sweep=150)

@@ -387,3 +387,14 @@ def test_the_tour_searches_the_rings_in_fewer_actions_than_the_nearest_point_fir
     assert "right" not in tour[: tour.index("forward", 1)], tour
     # the nearest point left often lies behind the robot; the round does not turn back
     assert len(tour) < len(nearest), (len(tour), len(nearest))
+
+
+def test_the_settings_for_a_platform_that_moves_are_the_defaults_and_reach_the_goal_list():
+    """docs/agent.md, "The settings for a platform that moves made the default": the sweep,
+    the scenes tried by homing and forgetting the scenes of an old place are on by default,
+    and ``forget_moved`` is handed to the agent's goal list (off there, it is off in the list)."""
+    config = HomingConfig()
+    assert (config.sweep, config.tried_by_homing, config.forget_moved) == (150, True, True)
+    assert Agent(load_world(None), config=AgentConfig(seed=1)).goals.forget_moved
+    off = AgentConfig(seed=1, homing=HomingConfig(forget_moved=False))
+    assert not Agent(load_world(None), config=off).goals.forget_moved
