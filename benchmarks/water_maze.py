@@ -184,15 +184,15 @@ def plot(every: dict[str, dict[int, dict]], late: tuple[int, int], world: str) -
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), dpi=100)
     trials = 0
     for name, rs in every.items():
-        ratios = sorted(x for x in (late_ratio(rs[s], late) for s in sorted(rs)) if not math.isnan(x))
+        runs = list(rs.values())
+        ratios = sorted(x for x in (late_ratio(r, late) for r in runs) if not math.isnan(x))
         if ratios:
             shares = [(i + 1) / len(ratios) for i in range(len(ratios))]
             left.step(ratios, shares, where="post",
                       label=f"{name} (median {statistics.median(ratios):.2f}, {len(ratios)} runs)")
-        runs = [rs[s] for s in sorted(rs)]
-        trials = max(trials, len(runs[0]["actions"]))
-        xs = range(1, len(runs[0]["actions"]) + 1)
-        right.plot(xs, [statistics.median(r["actions"][i] for r in runs) for i in range(len(xs))],
+        n = len(runs[0]["actions"])
+        trials = max(trials, n)
+        right.plot(range(1, n + 1), [statistics.median(r["actions"][i] for r in runs) for i in range(n)],
                    "o-", label=name)
     oracle = []
     for i in range(trials):
@@ -342,11 +342,10 @@ def main(argv: list[str] | None = None) -> None:
         print("\n".join(summary(name, rs, args.late, world_name)))
         if name != base_name:
             print("\n".join(paired(name, rs, base_name, every[base_name], args.late)))
-    if args.plot:
-        write_bytes_atomic(args.plot, plot(every, args.late, world_name))
     if args.save:
         print(f"\nthe runs are in {args.save}")
     if args.plot:
+        write_bytes_atomic(args.plot, plot(every, args.late, world_name))
         print(f"the plot is in {args.plot}")
     if interrupted:
         sys.exit(130)
