@@ -23,11 +23,11 @@ from .compare import (
     SceneDict,
     Tolerances,
     attr_key,
+    change_op,
     condition_atom,
     needs_explicit,
     ordered_objects,
     prediction_atom,
-    change_op,
 )
 from .relevance import RelevanceTable
 

@@ -8,13 +8,14 @@ compared as ``{object: {attribute: value}}`` dictionaries, built once per scene.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from typing import Dict, Iterator, Mapping
 
 from sbl_lang.terms import ATTRIBUTE_ORDER, Atom, Number, Scene
 
 #: a scene as the engine matches it: ``{object: {attribute: value}}``
-SceneDict = Dict[str, Dict[str, Number]]
+SceneDict = dict[str, dict[str, Number]]
 
 #: the attributes whose values an operator may read when none is written
 LOCATION_ATTRIBUTES = ("x", "y")
@@ -24,13 +25,13 @@ DEFAULT_TOLERANCES: dict[str, float] = {"size": 0, "x": 0, "y": 0, "value": 0}
 class Tolerances:
     """Per-attribute noise tolerances; an attribute not listed gets the default."""
 
-    __slots__ = ("values", "default")
+    __slots__ = ("default", "values")
 
     def __init__(self, values: Mapping[str, float] | None = None, default: float = 0) -> None:
         self.values: dict[str, float] = dict(DEFAULT_TOLERANCES if values is None else values)
         self.default = default
         for k, v in list(self.values.items()) + [("default", default)]:
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0 or v != v:
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0 or math.isnan(v):
                 raise ValueError(f"the tolerance of {k} must be a number of at least 0, not {v!r}")
 
     def __getitem__(self, attr: str) -> float:

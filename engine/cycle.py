@@ -21,8 +21,20 @@ if TYPE_CHECKING:  # pragma: no cover
 class Cycle:
     """The transition ``before -action-> after`` at one step, with its changes."""
 
-    __slots__ = ("model", "step", "action", "before_scene", "after_scene", "before", "after",
-                 "differing", "_found", "_changes", "_features", "_names")
+    __slots__ = (
+        "_changes",
+        "_features",
+        "_found",
+        "_names",
+        "action",
+        "after",
+        "after_scene",
+        "before",
+        "before_scene",
+        "differing",
+        "model",
+        "step",
+    )
 
     def __init__(self, model: Model, step: int, before_scene: Scene, action: str,
                  after_scene: Scene, before: SceneDict, after: SceneDict) -> None:

@@ -12,8 +12,8 @@ white is absent after; ``!`` is logical negation on the same scene or transition
 from __future__ import annotations
 
 import builtins
+from collections.abc import Callable
 from types import CodeType, FunctionType
-from typing import Callable
 
 from sbl_lang.terms import And, Atom, Clause, Not
 
@@ -126,7 +126,9 @@ def _factory(kind: str, base: str) -> Callable[..., Callable[..., bool]]:
             src = _ATOM_SOURCES[kind].format(size_test=test.format(t="t_size"),
                                              value_test=test.format(t="t_value"))
         ns: dict[str, object] = {}
-        exec(compile(src, f"<sbl {kind} {base}>", "exec"), ns)
+        # the source is one of the fixed templates above with one of the fixed tests put in;
+        # nothing from a file reaches it (a rule's numbers are arguments of ``make``)
+        exec(compile(src, f"<sbl {kind} {base}>", "exec"), ns)  # noqa: S102
         f = _FACTORIES[(kind, base)] = ns["make"]  # type: ignore[assignment]
     return f
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields
 from typing import Any, ClassVar
 
 from sbl_lang.printer import format_clause
-from sbl_lang.terms import Atom, Clause, Not, And, Or
+from sbl_lang.terms import And, Atom, Clause, Not, Or
 
 _WIDTH = 10  # the kind column of describe()
 

@@ -14,10 +14,11 @@ import json
 import os
 import signal
 import tempfile
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any
 
 from sbl_lang.files import write_atomic, write_bytes_atomic
 

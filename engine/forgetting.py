@@ -9,7 +9,8 @@ carries that abstract rule any more (refinement passes it on).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 from .compare import SceneDict
 from .events import Event, Rejected

@@ -16,10 +16,11 @@ The engine is pure: no I/O, no printing, no randomness.
 
 from __future__ import annotations
 
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 from operator import attrgetter
 from pathlib import Path
-from typing import AbstractSet, Any
+from typing import Any
 
 from sbl_lang.terms import Atom, Clause, Goal, Record, Rule, Scene, Sequence, rule_shaped_advice
 

@@ -9,9 +9,10 @@ Scenes are stored once, by name, and rules refer to them by name.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import replace
 from operator import attrgetter
-from typing import Any, Iterator
+from typing import Any
 
 import networkx as nx
 
@@ -42,7 +43,7 @@ COMPILE_AFTER = 8
 class _Plan:
     """The matching plan of an action: its blocks, in order, for one version of its rules."""
 
-    __slots__ = ("version", "blocks", "pending", "uses")
+    __slots__ = ("blocks", "pending", "uses", "version")
 
     def __init__(self, version: int, blocks: tuple[Any, ...], pending: bool) -> None:
         self.version, self.blocks, self.pending, self.uses = version, blocks, pending, 0
@@ -51,7 +52,7 @@ class _Plan:
 class _Block:
     """Consecutive predicting rules of an action evaluated by one function."""
 
-    __slots__ = ("fn", "atoms", "compiled")
+    __slots__ = ("atoms", "compiled", "fn")
 
     def __init__(self, fn: Any) -> None:
         self.fn, self.compiled = fn, False
@@ -92,7 +93,7 @@ class Pair:
     failure, M9b); it is inherited through refinement.
     """
 
-    __slots__ = ("first", "second", "stem", "p0", "cause", "px", "abstract", "last_failed")
+    __slots__ = ("abstract", "cause", "first", "last_failed", "p0", "px", "second", "stem")
 
     def __init__(
         self,
@@ -145,9 +146,25 @@ class RuleState:
     """
 
     __slots__ = (
-        "rule", "stem", "phi", "p0", "feature", "base", "surprise", "pair", "weight",
-        "fired", "failed", "born", "origin", "seq", "_phi_fn", "_neg", "_pred_fn", "_abstract",
+        "_abstract",
         "_key",
+        "_neg",
+        "_phi_fn",
+        "_pred_fn",
+        "base",
+        "born",
+        "failed",
+        "feature",
+        "fired",
+        "origin",
+        "p0",
+        "pair",
+        "phi",
+        "rule",
+        "seq",
+        "stem",
+        "surprise",
+        "weight",
     )
 
     def __init__(

@@ -28,7 +28,18 @@ from sbl_lang import dumps as print_terms
 from sbl_lang import loads as parse
 from sbl_lang.errors import SblSyntaxError, diagnostic_at
 from sbl_lang.terms import (
-    And, Atom, Field, Goal, Not, Or, Record, Rule, Scene, Sequence, Text, Word,
+    And,
+    Atom,
+    Field,
+    Goal,
+    Not,
+    Or,
+    Record,
+    Rule,
+    Scene,
+    Sequence,
+    Text,
+    Word,
     rule_shaped_advice,
 )
 

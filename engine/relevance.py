@@ -11,7 +11,9 @@ relearning.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, AbstractSet, Iterable, NamedTuple
+from collections.abc import Iterable
+from collections.abc import Set as AbstractSet
+from typing import TYPE_CHECKING, NamedTuple
 
 from .events import Event, Purged, RelevanceChanged
 

@@ -9,9 +9,9 @@ text.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple, Union
+from typing import NamedTuple
 
-Number = Union[int, float]
+Number = int | float
 
 # ---------------------------------------------------------------------------
 # operators (SPEC §1)
@@ -32,7 +32,7 @@ EVENT_CLOCKS = ("step", "trial")
 _AXIS_ATTRIBUTE = {"x": "x", "y": "y"}
 
 
-def _span() -> Span | None:  # noqa: F821 - forward reference resolved at runtime
+def _span() -> Span | None:
     return field(default=None, compare=False, hash=False, repr=False)
 
 
@@ -131,7 +131,7 @@ class Or:
             raise ValueError("Or needs at least two clauses")
 
 
-Clause = Union[Atom, Not, And, Or]
+Clause = Atom | Not | And | Or
 
 
 def atoms_of(clause: Clause) -> tuple[Atom, ...]:
@@ -370,7 +370,7 @@ class Word:
 
 
 #: what a record field or an event may hold
-Value = Union[int, float, Word, Text, Vector, Atom, Not, And, Or]
+Value = int | float | Word | Text | Vector | Atom | Not | And | Or
 
 
 @dataclass(frozen=True)
@@ -428,7 +428,7 @@ class Transition:
     span: Span | None = _span()
 
 
-Statement = Union[Scene, Rule, Sequence, Goal, Record, Event, Transition]
+Statement = Scene | Rule | Sequence | Goal | Record | Event | Transition
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,6 @@ def _right(h: str) -> str:
 
 def view(x: int, y: int, h: str, width: int, height: int) -> tuple[Percept, ...]:
     """What the robot sees from cell (x, y) facing h."""
-    dx, dy = _STEP[h]
     # cells between the robot and the wall it faces
     ahead = {"n": height - 1 - y, "s": y, "e": width - 1 - x, "w": x}[h]
     left_h, right_h = _left(h), _right(h)
@@ -53,16 +52,16 @@ def view(x: int, y: int, h: str, width: int, height: int) -> tuple[Percept, ...]
     span = width if h in "ns" else height
     out = []
     d = ahead + 0.5
-    size = int(round(12000 / d))
+    size = round(12000 / d)
     shift = (lat[0] - lat[1]) / max(span - 1, 1)  # -1 (at the left wall) .. 1 (at the right wall)
-    out.append(Percept(WALLS[h], (("size", size), ("x", int(round(80 - 30 * shift))), ("y", int(round(40 + 20 / d))))))
+    out.append(Percept(WALLS[h], (("size", size), ("x", round(80 - 30 * shift)), ("y", round(40 + 20 / d)))))
     # side walls come into view at the image edges when they are no farther than the wall ahead
     if lat[0] <= ahead:
-        out.append(Percept(WALLS[left_h], (("size", int(round(3000 / (lat[0] + 0.5)))), ("x", 8), ("y", 40))))
+        out.append(Percept(WALLS[left_h], (("size", round(3000 / (lat[0] + 0.5))), ("x", 8), ("y", 40))))
     if lat[1] <= ahead:
-        out.append(Percept(WALLS[right_h], (("size", int(round(3000 / (lat[1] + 0.5)))), ("x", 152), ("y", 40))))
+        out.append(Percept(WALLS[right_h], (("size", round(3000 / (lat[1] + 0.5))), ("x", 152), ("y", 40))))
     if ahead >= 1:
-        out.append(Percept("white", (("size", 2500 * min(ahead, 4)), ("x", 80), ("y", int(round(110 - 4 * min(ahead, 4)))))))
+        out.append(Percept("white", (("size", 2500 * min(ahead, 4)), ("x", 80), ("y", round(110 - 4 * min(ahead, 4))))))
     out.append(Percept("range", (("value", 220 if ahead == 0 else 150),)))
     return tuple(out)
 

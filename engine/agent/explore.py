@@ -9,8 +9,8 @@ chosen where its condition holds; ``rarely`` and ``sometimes`` lower its chance.
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
 
 import numpy as np
 

@@ -15,8 +15,8 @@ Pure: no world, no randomness.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
 
 from sbl_lang.terms import Goal, Percept, Scene
 

@@ -17,9 +17,10 @@ seed, so a run is repeatable bit for bit (M14).
 from __future__ import annotations
 
 import math
-from itertools import product
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from itertools import product
+from typing import Any
 
 import numpy as np
 
@@ -266,7 +267,7 @@ class Agent:
         assert scene is not None
         actions = self.world.actions
         self.via = "explore"
-        allowed = lambda a: a in actions and self.advice_factor(scene, a) > 0  # noqa: E731
+        allowed = lambda a: a in actions and self.advice_factor(scene, a) > 0
         if not explore_only and self.homing is not None:
             step, missed = self.homing.choose(allowed)
             if missed is not None:
@@ -324,7 +325,7 @@ class Agent:
         is reachable (then the agent explores at random).
         """
         pg = self.planner.places
-        allowed = lambda a: self.advice_factor(scene, a) > 0  # noqa: E731
+        allowed = lambda a: self.advice_factor(scene, a) > 0
         here = pg.place_of(scene, create=False)
         if here is not None:
             untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]

@@ -18,11 +18,11 @@ expression.
 
 from __future__ import annotations
 
-import math
 import heapq
+import math
 from collections import Counter, deque
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
 
 import numpy as np
 

@@ -18,9 +18,9 @@ Pure: it reads the learner's model and never changes it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from itertools import product
-from typing import Callable, Iterable, Mapping
 
 from sbl_lang.terms import Goal, Percept, Scene
 
@@ -251,7 +251,7 @@ class Planner:
                 goal_scene = goal.scene if isinstance(goal, Goal) else goal
                 targets = set(self.places.near(goal_scene, cfg.place_radius))
             if targets:
-                allowed = lambda a: not math.isinf(self.cost(scene, a))  # noqa: E731
+                allowed = lambda a: not math.isinf(self.cost(scene, a))
                 step = self.places.best_action(scene, set(targets), actions, cfg.place_neighbours,
                                                cfg.place_reach, allowed)
                 if step is not None:

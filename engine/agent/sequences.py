@@ -12,8 +12,9 @@ to), an exploration has *done its job* when it surprised the learner.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from sbl_lang.terms import Scene, SceneRef, Sequence
 

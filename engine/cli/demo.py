@@ -63,7 +63,7 @@ def actions_plot(trials, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     from engine.agent import Agent, AgentConfig
     from engine.cli import UsageError
-    from engine.cli.run import make_learner, progress_bar, print_summary, trial_table
+    from engine.cli.run import make_learner, print_summary, progress_bar, trial_table
     from engine.experiments import EventLog, OutputError, prepare_output
     from engine.experiments import run as run_agent
     from worlds import load_world

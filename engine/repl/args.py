@@ -8,8 +8,8 @@ inline scene) and a ``"quoted file name"`` are one word each.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 
 class CommandError(Exception):

@@ -9,7 +9,8 @@ kind. Statement lines complete keywords at their start, actions after
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING, Iterable, Iterator
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING
 
 from prompt_toolkit.completion import CompleteEvent, Completer, Completion, PathCompleter
 from prompt_toolkit.document import Document
@@ -94,8 +95,7 @@ class SblCompleter(Completer):
         kinds = self._kinds(cmd.name, cmd.args, words, index)
         for kind in kinds:
             if kind == "file":
-                for c in self._paths.get_completions(Document(current, len(current)), event):
-                    yield c
+                yield from self._paths.get_completions(Document(current, len(current)), event)
                 continue
             if kind == "filter":
                 yield from self._filter(cmd.filters, current)

@@ -13,6 +13,7 @@ Pure: reads the model, returns text; ``:explain`` and ``sbl explain`` print it.
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 from sbl_lang.printer import format_clause, format_statement
@@ -34,7 +35,7 @@ def explain(model: Model, name: str, width: int = WIDTH) -> str:
     chain = LG.ancestry(model, name)
     out.append("How it came to be:")
     items = [origin(model, chain[0])]
-    for parent, child in zip(chain, chain[1:]):
+    for parent, child in itertools.pairwise(chain):
         items.append(derived(model, parent, child))
     for i, text in enumerate(items, 1):
         out.append(W.wrap(text, width, f"{i:>2}. ", "    "))

@@ -6,8 +6,9 @@ table, and a new command is one decorated function.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 from .args import CommandError, Word
 

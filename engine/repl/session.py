@@ -20,7 +20,8 @@ import dataclasses
 import os
 import re
 import sys
-from typing import Any, Callable, TextIO
+from collections.abc import Callable
+from typing import Any, TextIO
 
 import sbl_lang
 from sbl_lang.errors import Diagnostic, SblError, SblSyntaxError
@@ -146,7 +147,7 @@ class Session:
             return
         if self.pending:  # a command ends an unfinished statement (its error is reported)
             self._statement(final=True)
-        if not stripped or stripped.startswith("#") or stripped.startswith("%"):
+        if not stripped or stripped.startswith(("#", "%")):
             return
         if stripped.startswith(":"):
             self._guarded(lambda: self.command(line), line)

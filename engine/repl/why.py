@@ -12,7 +12,6 @@ from ..learner import Learner, SurpriseEntry, SurpriseReport
 from . import lineage as LG
 from . import words as W
 
-
 #: how many surprised rules ``:why`` tells about unless asked for all
 SHOWN = 12
 

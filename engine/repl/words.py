@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import re
 import textwrap
-from typing import Mapping
+from collections.abc import Mapping
 
 from sbl_lang.printer import format_number
 from sbl_lang.terms import And, Atom, Clause, Not, attribute_of

@@ -44,14 +44,14 @@ def test_a_plan_is_surprised_as_soon_as_a_scene_does_not_match():
 
 
 def test_a_sequence_that_does_not_start_here_is_not_run():
-    w, a = _agent()
+    _w, a = _agent()
     seq = sbl_lang.loads("plan p: (white, ~, 0) -> forward -> (red, >).").statements[0]
     r = run_sequence(seq, a)
     assert r.surprised_at == 0 and r.steps == 0 and a.learner.step == 0
 
 
 def test_an_example_with_recorded_scenes_is_surprised_by_a_different_scene():
-    w, a = _agent()
+    _w, a = _agent()
     doc = sbl_lang.loads("scene not_s3c: white(size=100, x=80, y=96), red(size=1400, x=80, y=34).\n"
                          "example e: {white(size=6000, x=80, y=90), red(size=1000, x=80, y=30), "
                          "range(value=150)} -> forward -> not_s3c.")

@@ -67,9 +67,7 @@ def models(draw):
     tol = draw(st.sampled_from([0, 1]))
     m = Model(Tolerances({"size": tol, "x": 0, "y": tol, "value": 0}))
     stems = draw(st.lists(atoms(), min_size=1, max_size=3))
-    n = 0
-    for _ in range(draw(st.integers(1, 12))):
-        n += 1
+    for n in range(1, draw(st.integers(1, 12)) + 1):
         stem = draw(st.sampled_from(stems))
         kind = draw(st.sampled_from(["pair", "pair", "single", "negated", "added"]))
         p0 = Atom(draw(st.sampled_from(OBJECTS)), draw(st.sampled_from(("<", ">", "="))))
@@ -148,7 +146,7 @@ def test_a_plan_follows_added_rejected_and_purged_rules(compile_at):
     sc = Scene(None, (Percept("a", (("value", 1),)), Percept("b", (("value", 2),))))
     for i, op in enumerate(("<", ">", "=", "<=", ">=", "x<")):  # one stem: one block
         L.add(Rule(f"U{i}", Atom("a", "%", 0), "up", Atom("a", op)))
-    names = lambda: [r.name for r in L.predict(sc, "up")]  # noqa: E731
+    names = lambda: [r.name for r in L.predict(sc, "up")]
     assert names() == [f"U{i}" for i in range(6)]
     assert all(b.compiled for b in m._blocks["up"].values())
     kept = dict(m._blocks["up"])
@@ -348,7 +346,7 @@ def test_generated_code_holds_no_text_from_the_model(monkeypatch: pytest.MonkeyP
     for step in range(60):
         before = {o: rng.randint(123450, 123460) for o in names}
         after = {o: v + rng.choice((-30, 0, 30)) for o, v in before.items()}
-        mk = lambda d: Scene(None, tuple(Percept(o, (("size", v),)) for o, v in d.items()))  # noqa: E731
+        mk = lambda d: Scene(None, tuple(Percept(o, (("size", v),)) for o, v in d.items()))
         learner.observe(mk(before), rng.choice(("zq_go", "zq_turn")), mk(after))
         learner.predict(mk(after), "zq_go")
     assert sources, "the fast paths compiled nothing: the test no longer looks at them"

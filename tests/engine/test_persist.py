@@ -76,19 +76,19 @@ def test_config_and_tolerances_are_saved():
 
 @pytest.mark.parametrize("text, where, message", [
     ("rule F1: (a, %, 0) -> f -> (a, <).", (1, 1), "expected a saved model: no 'model' header"),
-    ("model: format 2, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
-     "default_tolerance 0.", (1, 8), "format 2"),
-    ("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
-     "default_tolerance 0.\nlineage F9: parent F1, op split, step 1.", (2, 1), "unknown rule"),
-    ("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
-     "default_tolerance 0.\nrule F1: (a, %, 0) -> f -> (a, <).", (2, 1), "no 'info'"),
-    ("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+    (("model: format 2, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0."), (1, 8), "format 2"),
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0.\nlineage F9: parent F1, op split, step 1."), (2, 1), "unknown rule"),
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0.\nrule F1: (a, %, 0) -> f -> (a, <)."), (2, 1), "no 'info'"),
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
      "default_tolerance 0.\nrule F1: (a, %, 0) -> f -> (a, <).\n"
-     "info F1: feature a.size, born 1, origin created, base s1 s2.", (3, 50), "unknown scene 's1'"),
-    ("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
-     "default_tolerance 0.\nwall north: colour red.", (2, 1), "no 'wall' statements"),
-    ("model: format 1, step x, fail_limit 3, revise_advice no, create_when_general yes, "
-     "default_tolerance 0.", (1, 18), "'step' of 'model' needs one whole number"),
+     "info F1: feature a.size, born 1, origin created, base s1 s2."), (3, 50), "unknown scene 's1'"),
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0.\nwall north: colour red."), (2, 1), "no 'wall' statements"),
+    (("model: format 1, step x, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0."), (1, 18), "'step' of 'model' needs one whole number"),
 ])
 def test_not_a_saved_model_is_a_located_error(text, where, message):
     with pytest.raises(SblSyntaxError) as e:

@@ -23,10 +23,11 @@ from sbl_lang.terms import Percept, Scene, atoms_of
 
 OBJECTS = {"a": ("size", "x"), "b": ("value",), "c": ("size", "y")}
 ACTIONS = ("go", "turn")
+VALUES = st.integers(0, 3)
 
 
 @st.composite
-def scenes(draw, objects=OBJECTS, values=st.integers(0, 3)):
+def scenes(draw, objects=OBJECTS, values=VALUES):
     percepts = []
     for obj, attrs in objects.items():
         if draw(st.booleans()) or draw(st.booleans()):  # present 3 times in 4

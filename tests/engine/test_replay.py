@@ -51,8 +51,8 @@ def test_examples_may_use_the_models_scenes(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     # on 5b every refined pair's second rule fires (its cause is false there) and is right
     assert out[-2:] == ["example again: 1 step",
-                        "not saved (step 12, 78 rules: 58 active, 13 trace, 7 abstract); "
-                        "give --save OUT to keep the model"]
+                        ("not saved (step 12, 78 rules: 58 active, 13 trace, 7 abstract); "
+                        "give --save OUT to keep the model")]
 
 
 def test_unknown_scene_is_located_and_nothing_is_written(tmp_path, capsys):

@@ -166,7 +166,7 @@ def test_the_example_file_sets_every_difference_significant():
 
 
 def test_step1_creates_the_four_rules_of_fig3(run):
-    learner, cycles, snaps = run
+    learner, cycles, _snaps = run
     events, surprise = cycles[1]
     assert surprise is None
     made = [Rule(e.rule, e.condition, e.action, e.prediction) for e in kinds(events, "created")]
@@ -230,7 +230,7 @@ def test_step3_cause_is_exactly_the_floor_presence(run):
 
 
 def test_the_right_turn_creates_r1_r2(run):
-    _, cycles, snaps = run
+    _, cycles, _snaps = run
     events, _ = cycles[4]
     made = [Rule(e.rule, e.condition, e.action, e.prediction) for e in kinds(events, "created")]
     assert made == rules(RIGHT)
@@ -265,10 +265,10 @@ def test_step4_f2_1_1_fires_and_is_refined_into_six_pairs(run):
 
 
 def test_step5_consecutive_failure_rejects_the_pair_and_its_abstract_rule(run):
-    learner, cycles, snaps = run
+    _learner, cycles, snaps = run
     ev6, _ = cycles[6]
     assert [Rule(e.rule, e.condition, e.action, e.prediction) for e in kinds(ev6, "created")] == rules(LEFT_CREATED)
-    ev7, s7 = cycles[7]
+    _ev7, s7 = cycles[7]
     assert list(s7.entry("L1").causes) == atoms("(red, <, 2400)") and s7.entry("L1").tier == 2
     for r in rules(LEFT_SPLIT):
         assert snaps[7][r.name] == (r, r.status)
@@ -292,7 +292,7 @@ def test_step5_consecutive_failure_rejects_the_pair_and_its_abstract_rule(run):
 
 
 def test_forced_relevance_purges_the_reminders_and_l2_is_relearned(run):
-    learner, cycles, snaps = run
+    learner, cycles, _snaps = run
     ev10, _ = cycles[10]
     (rel,) = kinds(ev10, "relevance")
     assert (rel.feature, rel.action, rel.state) == ("white.y", "left", "relevant")
@@ -308,7 +308,7 @@ def test_forced_relevance_purges_the_reminders_and_l2_is_relearned(run):
 
 
 def test_final_model_and_lineage(run):
-    learner, _, snaps = run
+    learner, _, _snaps = run
     m = learner.model
     statuses = {}
     for r in m:

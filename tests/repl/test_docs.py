@@ -20,7 +20,7 @@ from engine.repl.world_commands import load_world
 from .helpers import ROOT
 
 DOC = ROOT / "docs" / "repl.md"
-BLOCKS = re.findall(r"^```repl\n(.*?)^```", DOC.read_text(encoding="utf-8"), re.M | re.S)
+BLOCKS = re.findall(r"^```repl\n(.*?)^```", DOC.read_text(encoding="utf-8"), re.MULTILINE | re.DOTALL)
 
 
 def test_the_page_has_transcripts_of_the_commands() -> None:
@@ -58,10 +58,10 @@ def test_every_transcript_replays(k: int, walkthrough_text: str, tmp_path: Path,
 def test_the_python_example_runs(walkthrough_text: str, tmp_path: Path,
                                  monkeypatch: pytest.MonkeyPatch,
                                  capsys: pytest.CaptureFixture[str]) -> None:
-    (code,) = re.findall(r"^```python\n(.*?)^```", DOC.read_text(encoding="utf-8"), re.M | re.S)
+    (code,) = re.findall(r"^```python\n(.*?)^```", DOC.read_text(encoding="utf-8"), re.MULTILINE | re.DOTALL)
     (tmp_path / "m.sbl").write_text(walkthrough_text)
     monkeypatch.chdir(tmp_path)
-    exec(compile(code, "docs/repl.md", "exec"), {})
+    exec(compile(code, "docs/repl.md", "exec"), {})  # noqa: S102 - the docs' own example
     printed = capsys.readouterr().out
     assert "R1    active" in printed and "R1 was created at step 4" in printed
     assert printed.rstrip().endswith(" 0")  # no failures

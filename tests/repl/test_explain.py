@@ -84,10 +84,10 @@ def check_paper_walk(text: str) -> None:
 def test_done_when_a_new_user_reads_why_the_papers_rule_exists(tmp_path: Path) -> None:
     """sbl replay walkthrough --save m.sbl; sbl repl m.sbl; :explain F1.1.1 (issue 6, done when)."""
     model = tmp_path / "m.sbl"
-    rep = subprocess.run(SBL + ["replay", str(WALKTHROUGH), "--save", str(model)],
+    rep = subprocess.run(SBL + ["replay", str(WALKTHROUGH), "--save", str(model)], check=False,
                          capture_output=True, text=True, timeout=60)
     assert rep.returncode == 0, rep.stderr
-    res = subprocess.run(SBL + ["repl", str(model)], input=":explain F1.1.1\n", text=True,
+    res = subprocess.run(SBL + ["repl", str(model)], check=False, input=":explain F1.1.1\n", text=True,
                          capture_output=True, timeout=60)
     assert res.returncode == 0, res.stderr
     assert res.stderr == ""
@@ -98,7 +98,7 @@ def test_done_when_a_new_user_reads_why_the_papers_rule_exists(tmp_path: Path) -
 
 
 def test_sbl_explain_prints_the_same_text(model_file: Path, walkthrough: Learner) -> None:
-    res = subprocess.run(SBL + ["explain", str(model_file), "F1.1.1"], capture_output=True,
+    res = subprocess.run(SBL + ["explain", str(model_file), "F1.1.1"], check=False, capture_output=True,
                          text=True, timeout=60)
     assert res.returncode == 0, res.stderr
     assert res.stdout.rstrip("\n") == explain(walkthrough.model, "F1.1.1")
@@ -106,7 +106,7 @@ def test_sbl_explain_prints_the_same_text(model_file: Path, walkthrough: Learner
 
 
 def test_sbl_explain_unknown_rule_is_one_line_with_close_names(model_file: Path) -> None:
-    res = subprocess.run(SBL + ["explain", str(model_file), "F1.1.9"], capture_output=True,
+    res = subprocess.run(SBL + ["explain", str(model_file), "F1.1.9"], check=False, capture_output=True,
                          text=True, timeout=60)
     assert res.returncode == 2
     assert res.stdout == ""
@@ -120,7 +120,7 @@ def test_sbl_explain_unknown_rule_is_one_line_with_close_names(model_file: Path)
 def test_sbl_explain_on_a_file_that_is_not_a_model(tmp_path: Path) -> None:
     bad = tmp_path / "rules.sbl"
     bad.write_text("rule F1: (white, %, 0) -> forward -> (white, <).\n")
-    res = subprocess.run(SBL + ["explain", str(bad), "F1"], capture_output=True, text=True,
+    res = subprocess.run(SBL + ["explain", str(bad), "F1"], check=False, capture_output=True, text=True,
                          timeout=60)
     assert res.returncode == 2
     assert res.stderr.startswith(f"{bad}:1:1: error:")

@@ -41,7 +41,7 @@ def test_any_lines_give_results_or_located_errors(lines: list[str]) -> None:
     t = run(text + "\n:rules status=abstract", learner)
     assert "internal error" not in t.err, t.err
     assert "Traceback" not in t.err + t.out
-    for err in re.findall(r"^\S.*error: .*$", t.err, re.M):
+    for err in re.findall(r"^\S.*error: .*$", t.err, re.MULTILINE):
         assert re.match(r"^[^:\s]+(:\d+){2}: error: \S", err), err  # FILE:LINE:COL: error: ...
     if not t.session.quit:  # the session went on: the last command ran
         assert t.out.rstrip().endswith("abstract") or t.session.learner is not learner

@@ -16,7 +16,7 @@ SBL = [sys.executable, "-m", "engine"]
 def repl(args: list[str], script: str | bytes) -> subprocess.CompletedProcess:
     env = dict(os.environ, SBL_HISTORY="", NO_COLOR="1")
     data = script.encode() if isinstance(script, str) else script
-    return subprocess.run(SBL + ["repl", *args], input=data, capture_output=True, timeout=60,
+    return subprocess.run(SBL + ["repl", *args], check=False, input=data, capture_output=True, timeout=60,
                           env=env)
 
 
@@ -88,11 +88,11 @@ def test_bytes_that_are_not_utf8_are_one_error(model_file: Path) -> None:
     res = repl([str(model_file)], b":rules action=right\n\xff\xfe\n:rules action=left\n")
     assert res.returncode == 1
     assert res.stderr.decode().startswith("<repl>:2:1: error: this line is not UTF-8 text")
-    assert len(re.findall(r"^name +status", res.stdout.decode(), re.M)) == 2
+    assert len(re.findall(r"^name +status", res.stdout.decode(), re.MULTILINE)) == 2
 
 
 def test_help_of_the_commands() -> None:
     for cmd in ("repl", "explain"):
-        res = subprocess.run(SBL + [cmd, "--help"], capture_output=True, text=True, timeout=60)
+        res = subprocess.run(SBL + [cmd, "--help"], check=False, capture_output=True, text=True, timeout=60)
         assert res.returncode == 0
         assert "example" in res.stdout and f"usage: sbl {cmd}" in res.stdout

@@ -299,7 +299,7 @@ def test_graph_as_dot_and_png(walkthrough: Learner, tmp_path: Path) -> None:
     assert t.failures == 0, t.err
     text = dot.read_text()
     assert text.startswith("digraph lineage {") and text.rstrip().endswith("}")
-    edges = set(re.findall(r'^  "([^"]+)" -> "([^"]+)"', text, re.M))
+    edges = set(re.findall(r'^  "([^"]+)" -> "([^"]+)"', text, re.MULTILINE))
     # F1 split into F1.1.1 and F1.1.2; the pair's abstract rule; the six refinements
     assert {("F1", "F1.1.1"), ("F1", "F1.1.2"), ("F1.1.1", "F1.1.X"), ("F1.1.2", "F1.1.X")} <= edges
     assert {("F1.1.1", f"F1.1.1.r{k}") for k in range(1, 7)} <= edges

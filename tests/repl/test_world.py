@@ -67,7 +67,7 @@ def test_run_n_steps_and_scene(walkthrough_world) -> None:
     steps = [ln for ln in t.out.splitlines() if ln.startswith("step ")]
     assert [int(ln.split()[1]) for ln in steps] == [1, 2, 3, 4, 5, 6]
     assert any(ln.startswith("ran 6 steps: ") for ln in t.out.splitlines())
-    scene_line = [ln for ln in t.out.splitlines() if ln.startswith("scene now:")][0]
+    scene_line = next(ln for ln in t.out.splitlines() if ln.startswith("scene now:"))
     assert sbl_lang.loads(scene_line).scenes["now"].percepts == t.session.agent.scene.percepts
     assert "at least 1" in t.err and "whole number" in t.err
 
