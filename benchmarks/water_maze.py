@@ -23,8 +23,17 @@ With ``--plot FILE.png`` it also draws, per variant, the late trials over the
 oracle of every run sorted (the share of runs at or below each ratio, with the
 target of 2 marked) and the median actions of each trial against the oracle's.
 
+``--streams split`` runs the agent with its draws split in two generators spawned
+from the seed, one for choosing actions and one for the particle filter
+(``AgentConfig.streams``): variants that differ only in the filter then act alike
+until their filters first steer differently (trial 1 is the same in both), which
+takes out of the comparison the noise of a chaotic run that one shared generator
+puts into every trial. A seed is a different run with each, so a saved run is
+compared only with runs of its own streams.
+
     python benchmarks/water_maze.py [WORLD] [--seeds 1-30] [--jobs N] [--trials 9]
-        [--late 5-9] [--variants JSON] [--save FILE] [--against FILE] [--plot FILE]
+        [--late 5-9] [--variants JSON] [--streams one|split] [--save FILE]
+        [--against FILE] [--plot FILE]
 
 for example ``--variants '{"default": {}, "tour": {"tour": true}}'``.
 About 10 seconds a run of 9 trials on one core of a 2-core machine of 2026.
@@ -51,15 +60,16 @@ from tqdm import tqdm
 from benchmarks.common import geometric_mean_t, load_world_or_exit, seed_list, variants
 from engine.agent import Agent, AgentConfig
 from engine.agent.homing import HomingConfig
+from engine.agent.life import STREAMS
 from sbl_lang.files import write_atomic, write_bytes_atomic
 from worlds import load_world
 
 FORMAT = "sbl water_maze runs 1"
 
 
-def run_one(world: str | None, seed: int, settings: dict, trials: int) -> dict:
+def run_one(world: str | None, seed: int, settings: dict, trials: int, streams: str = "one") -> dict:
     """One life of ``trials`` trials: actions, oracle, reached, start and platform per trial, and
-    the goal-moved and goal-home-missed events per trial."""
+    the goal-moved and goal-home-missed events per trial. ``streams``: AgentConfig.streams."""
     w = load_world(world)
     counts: dict[int, dict[str, int]] = {}
 
@@ -69,7 +79,7 @@ def run_one(world: str | None, seed: int, settings: dict, trials: int) -> dict:
             c[e["kind"]] = c.get(e["kind"], 0) + 1
 
     homing = HomingConfig(**settings)
-    agent = Agent(w, config=AgentConfig(seed=seed, homing=homing), log=log)
+    agent = Agent(w, config=AgentConfig(seed=seed, homing=homing, streams=streams), log=log)
     rows = agent.run_trials(trials)
     return {
         "seed": seed,
@@ -84,8 +94,8 @@ def run_one(world: str | None, seed: int, settings: dict, trials: int) -> dict:
 
 
 def _job(job: tuple) -> tuple[str, int, dict]:
-    name, seed, world, settings, trials = job
-    return name, seed, run_one(world, seed, settings, trials)
+    name, seed, world, settings, trials, streams = job
+    return name, seed, run_one(world, seed, settings, trials, streams)
 
 
 def _leave_ctrl_c_to_the_parent() -> None:
@@ -241,8 +251,9 @@ def fail(message: str) -> NoReturn:
     sys.exit(2)
 
 
-def load_saved(path: str, world: str, trials: int) -> dict[str, dict[int, dict]]:
-    """Runs saved by ``--save`` (JSON; nothing in it is executed), for the same world and trials."""
+def load_saved(path: str, world: str, trials: int, streams: str = "one") -> dict[str, dict[int, dict]]:
+    """Runs saved by ``--save`` (JSON; nothing in it is executed), for the same world, trials and
+    streams (a file from before ``--streams`` was offered ran with one)."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as e:
@@ -256,6 +267,9 @@ def load_saved(path: str, world: str, trials: int) -> dict[str, dict[int, dict]]
     if data.get("world") != world or data.get("trials") != trials:
         fail(f"--against {path}: runs of {data.get('world')} with {data.get('trials')} "
                  f"trials, not of {world} with {trials}")
+    if data.get("streams", "one") != streams:
+        fail(f"--against {path}: runs with --streams {data.get('streams')}, not {streams}: "
+             "a seed is a different run with each")
     try:
         return {name: {int(s): r for s, r in runs.items()} for name, runs in data["runs"].items()}
     except (AttributeError, ValueError):
@@ -289,6 +303,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--variants", type=variants, default={"default": {}},
                     help='homing settings, as JSON: {"name": {"field": value, ...}, ...}; the first is '
                          "the baseline (default: the default settings alone)")
+    ap.add_argument("--streams", choices=STREAMS, default="one",
+                    help="the agent's random draws: one generator (the default, as sbl run), or split "
+                         "into one for choosing actions and one for the particle filter, so that "
+                         "variants of the filter act alike until their filters first differ and are "
+                         "compared with less noise (a seed is a different run with each)")
     ap.add_argument("--save", metavar="FILE", help="write every run to FILE (JSON) for a later --against")
     ap.add_argument("--against", metavar="FILE", help="pair the runs with those saved in FILE by --save")
     ap.add_argument("--plot", metavar="FILE", help="draw the runs into FILE (PNG): each run's late trials "
@@ -301,14 +320,14 @@ def main(argv: list[str] | None = None) -> None:
     if len(set(args.seeds)) != len(args.seeds):
         ap.error("--seeds names a seed twice")
     world_name = load_world_or_exit(args.world).name  # a file that does not load stops here
-    saved = load_saved(args.against, world_name, args.trials) if args.against else {}
+    saved = load_saved(args.against, world_name, args.trials, args.streams) if args.against else {}
     for option, value in (("--save", args.save), ("--plot", args.plot)):
         target = Path(value) if value else None
         if target is not None and (target.is_dir()
                                    or not (target.parent if str(target.parent) else Path(".")).is_dir()):
             ap.error(f"{option} {value}: not a file in an existing folder")
 
-    jobs = [(name, seed, args.world, args.variants[name], args.trials)
+    jobs = [(name, seed, args.world, args.variants[name], args.trials, args.streams)
             for name in args.variants for seed in args.seeds]
     runs: dict[str, dict[int, dict]] = {name: {} for name in args.variants}
     bar = tqdm(total=len(jobs), unit="run", desc="water maze", file=sys.stderr)
@@ -334,7 +353,8 @@ def main(argv: list[str] | None = None) -> None:
 
     if args.save:
         write_atomic(args.save, json.dumps({"format": FORMAT, "world": world_name, "trials": args.trials,
-                                            "variants": args.variants, "runs": runs}, indent=1) + "\n")
+                                            "streams": args.streams, "variants": args.variants,
+                                            "runs": runs}, indent=1) + "\n")
     print()
     every = {**{f"saved {k}": v for k, v in saved.items()}, **runs}
     base_name = next(iter(every))

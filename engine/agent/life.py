@@ -11,7 +11,8 @@ reinforce goal scenes.
 The agent knows the world only through the :class:`worlds.World` protocol
 (structurally; it imports no world) and the learner only through its public
 methods. All its randomness comes from one generator seeded from the run's
-seed, so a run is repeatable bit for bit (M14).
+seed (or, by ``AgentConfig.streams``, two spawned from it), so a run is
+repeatable bit for bit (M14).
 """
 
 from __future__ import annotations
@@ -60,6 +61,14 @@ class AgentConfig:
     ``homing`` heads for where the goal signal came, localised by a particle
     filter over the motions commanded and the agent's map of views, in a world
     that offers its actions' nominal motions (engine/agent/homing.py).
+
+    ``streams``: ``"one"`` (the default), every random choice from one generator
+    seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
+    (numpy's ``SeedSequence.spawn``), one for choosing actions and one for the
+    particle filter, so that two settings of the filter compared on the same seed
+    choose the same actions until their filters first steer differently (a run is
+    chaotic, and one shared generator makes the first trial differ as well, though
+    nothing homes in it). Either is repeatable; they are different runs of a seed.
     """
 
     seed: int = 0
@@ -71,6 +80,15 @@ class AgentConfig:
     plan: PlanConfig = field(default_factory=PlanConfig)
     similarity: Similarity = field(default_factory=Similarity)
     homing: HomingConfig = field(default_factory=HomingConfig)
+    streams: str = "one"
+
+    def __post_init__(self) -> None:
+        if self.streams not in STREAMS:
+            raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
+
+
+#: how an agent's randomness is drawn (AgentConfig.streams)
+STREAMS = ("one", "split")
 
 
 def describe_goal(world: Any) -> str:
@@ -130,7 +148,12 @@ class Agent:
         self.world = world
         self.config = config or AgentConfig()
         self.learner = learner or Learner(learner_config_for(world))
-        self.rng = np.random.default_rng(self.config.seed)
+        if self.config.streams == "split":
+            acting, filtering = np.random.SeedSequence(self.config.seed).spawn(2)
+            self.rng = np.random.default_rng(acting)
+            filter_rng = np.random.default_rng(filtering)
+        else:
+            self.rng = filter_rng = np.random.default_rng(self.config.seed)
         self.explorer = Explorer(self.rng)
         self.goals = GoalList(self.learner.model.goals, self.config.similarity, self._relevant_anywhere,
                               forget_moved=self.config.homing.forget_moved)
@@ -157,7 +180,7 @@ class Agent:
         self.via = "explore"
         motions = getattr(world, "motions", None)
         #: path integration, in a world that says what its actions command (None: not offered)
-        self.homing = (Homing(motions, self.goals.similar, self.rng, self.config.homing)
+        self.homing = (Homing(motions, self.goals.similar, filter_rng, self.config.homing)
                        if motions is not None and self.config.homing.enabled else None)
 
     # ---- advice and relevance

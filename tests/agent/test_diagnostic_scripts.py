@@ -281,6 +281,7 @@ def test_the_water_maze_runs_are_the_runs_sbl_run_makes(tmp_path, capsys):
     mean = (own[2].actions / own[2].oracle + own[4].actions / own[4].oracle) / 2
     assert f"default: 2 runs of water_maze; trial 1 over the oracle: mean {mean:.2f}" in out
     assert json.loads(saved.read_text())["runs"]["default"]["2"]["actions"] == [own[2].actions]
+    assert json.loads(saved.read_text())["streams"] == "one"  # as sbl run draws
     picture = tmp_path / "runs.png"
     wm.main(["--seeds", "2,4", "--trials", "1", "--late", "1", "--jobs", "1", "--against", str(saved),
              "--plot", str(picture)])
@@ -325,12 +326,17 @@ def test_the_water_maze_summary_counts_what_issue_5_asks():
     (["--against", "{tmp}/bad.json"], "not JSON (Expecting value at line 1 column 1)"),
     (["--against", "{tmp}/other.json"], "runs of grid_maze with 9 trials, not of water_maze with 9"),
     (["--against", "{tmp}/none.json"], "No such file or directory"),
+    (["--against", "{tmp}/split.json"], "runs with --streams split, not one: a seed is a different run"),
+    (["--streams", "two"], "invalid choice: 'two'"),
     (["--plot", "{tmp}/no/such/folder/e5.png"], "--plot {tmp}/no/such/folder/e5.png: not a file in an existing folder"),
 ])
 def test_the_water_maze_refuses_what_it_cannot_use_before_running(args, says, tmp_path, capsys):
     (tmp_path / "bad.json").write_text("nope\n")
     (tmp_path / "other.json").write_text(json.dumps(
         {"format": "sbl water_maze runs 1", "world": "grid_maze", "trials": 9, "runs": {}}))
+    (tmp_path / "split.json").write_text(json.dumps(
+        {"format": "sbl water_maze runs 1", "world": "water_maze", "trials": 9, "streams": "split",
+         "runs": {}}))
     with pytest.raises(SystemExit) as e:
         _load("water_maze").main([a.replace("{tmp}", str(tmp_path)) for a in args])
     assert e.value.code == 2

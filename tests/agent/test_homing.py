@@ -398,3 +398,33 @@ def test_the_settings_for_a_platform_that_moves_are_the_defaults_and_reach_the_g
     assert Agent(load_world(None), config=AgentConfig(seed=1)).goals.forget_moved
     off = AgentConfig(seed=1, homing=HomingConfig(forget_moved=False))
     assert not Agent(load_world(None), config=off).goals.forget_moved
+
+
+def _first_trial(streams: str, particles: int = 600) -> tuple[list[str], int]:
+    """Seed 2's first trial in the arena, its first 40 actions at most (the whole trial takes 41
+    with the defaults): the actions, and the filter's guesses at its end."""
+    config = AgentConfig(seed=2, streams=streams, trial_budget=40,
+                         homing=HomingConfig(localise=LocaliseConfig(particles=particles)))
+    actions: list[str] = []
+    agent = Agent(load_world(None), config=config,
+                  log=lambda e: actions.append(e["action"]) if e["kind"] == "action" else None)
+    agent.run_trials(1)
+    return actions, len(agent.homing.filter.x)
+
+
+def test_split_streams_let_two_filters_act_alike_until_one_steers():
+    """AgentConfig.streams: with the draws split, the actions come from a generator the filter
+    does not draw from, so a filter of half the guesses leaves trial 1 (nothing homes before the
+    goal is first found) exactly as it was; with one generator it changes it (docs/agent.md:
+    chaos alone then shows as a paired t of 1.4 on trial 1 over 120 seeds)."""
+    split, n = _first_trial("split")
+    assert n == 600 and len(split) == 40
+    half, n = _first_trial("split", particles=300)
+    assert n == 300 and half == split
+    one = _first_trial("one")[0]
+    assert _first_trial("one", particles=300)[0] != one
+
+
+def test_streams_must_be_one_or_split():
+    with pytest.raises(ValueError, match="streams must be one of one, split, not 'two'"):
+        AgentConfig(streams="two")
