@@ -267,8 +267,9 @@ def load_saved(path: str, world: str, trials: int, streams: str = "one") -> dict
     if data.get("world") != world or data.get("trials") != trials:
         fail(f"--against {path}: runs of {data.get('world')} with {data.get('trials')} "
                  f"trials, not of {world} with {trials}")
-    if data.get("streams", "one") != streams:
-        fail(f"--against {path}: runs with --streams {data.get('streams')}, not {streams}: "
+    saved_streams = data.get("streams", "one")
+    if saved_streams != streams:
+        fail(f"--against {path}: runs with --streams {saved_streams}, not {streams}: "
              "a seed is a different run with each")
     try:
         return {name: {int(s): r for s, r in runs.items()} for name, runs in data["runs"].items()}
