@@ -81,6 +81,15 @@ class HomingConfig:
     each pose's variance widened by ``similar_widen`` square inches (a look-alike is
     weaker evidence than a second sight of the place; docs/agent.md has what 0.25
     does: it pays with a map without error, not yet with the agent's own).
+    ``map_lost``: a trial begun lost (at a new start) maps its views before the goal
+    signal has come in it, too (False, the default: only after it; True: the agent
+    before this was measured). A lost filter is often sure of a look-alike; what it
+    maps then is where it wrongly thought it was, and misleads every later trial, while
+    the signal pulls the filter to the remembered goal, so from then on its poses are
+    the goal's. It changes nothing in a trial from a known start. docs/agent.md has
+    what it does: E5's trials 5-9 a paired geometric mean of 0.865 over 120 seeds with
+    the draws split, 0.96 over 150 with one generator (a median of 4.12 times the
+    oracle to 4.02), and E6 unchanged (its start never moves).
 
     Three more options, off by default: ``drift``, square inches per action of its
     trial added to the variance by which a pose where the signal came is fused with
@@ -142,6 +151,7 @@ class HomingConfig:
     tried_by_homing: bool = True
     forget_moved: bool = True
     tour: bool = False
+    map_lost: bool = False
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
 
 
@@ -369,7 +379,7 @@ class Homing:
             if mass >= c.guess:
                 self.guessing = True
                 self.x, self.y, self.heading = mx, my, mh
-        if place is not None and spread <= self.config.mapped:
+        if place is not None and spread <= c.mapped and (c.map_lost or self._began_known or self._signal):
             self.view_map.add(place, x, y, h, spread * spread, self.steps)
         if self.sure and self.start is not None and self.start.pose is None and self._start_guess is None:
             self._start_guess = self._start_seen_from_here()

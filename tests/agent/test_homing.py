@@ -289,6 +289,27 @@ def test_a_new_start_is_learned_only_from_a_signal_that_came_soon_enough():
     assert poses[70] is None
 
 
+def test_a_trial_begun_lost_maps_its_views_only_once_the_signal_came():
+    """A trial at a known start maps a sure view at once; at a new start the filter is lost,
+    and however sure it gets (put at a pose before each drive, as views would), its views
+    enter the map only after the trial's first signal, unless ``map_lost`` says otherwise."""
+    def mapped(**config) -> tuple[set[int], set[int]]:
+        h = homing(**config)
+        h.begin_trial(scene(100), None)  # the first start: known, the frame's origin
+        h.moved_by("forward", blocked=False, on_goal=False, place=1)
+        known = set(h.view_map.records)
+        h.begin_trial(scene(900), None)  # a new start: lost
+        for k, (place, signal) in enumerate([(2, False), (3, False), (4, True), (5, False)]):
+            h.filter.at((6.0 * k, 20.0, 0.0))
+            h.moved_by("forward", blocked=False, on_goal=signal, place=place)
+        return known, set(h.view_map.records) - known
+
+    known, lost = mapped()
+    assert known == {1}
+    assert lost == {5}  # places 2-4 came before the signal was on record
+    assert mapped(map_lost=True)[1] == {2, 3, 4, 5}
+
+
 def test_the_arena_offers_its_nominal_motions_and_a_swap_does_not_change_them():
     w = load_world(None)
     w.reset(seed=1)
