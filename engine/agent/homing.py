@@ -82,8 +82,9 @@ class HomingConfig:
     weaker evidence than a second sight of the place; docs/agent.md has what 0.25
     does: it pays with a map without error, not yet with the agent's own).
     ``map_lost``: a trial begun lost (at a new start) maps its views before the goal
-    signal has come in it, too (False, the default: only after it; True: the agent
-    before this was measured). A lost filter is often sure of a look-alike; what it
+    signal has come in it, too (False, the default: only after it, from the view after
+    the first signal at which the filter was within ``mapped``; True: the agent before
+    this was measured). A lost filter is often sure of a look-alike; what it
     maps then is where it wrongly thought it was, and misleads every later trial, while
     the signal pulls the filter to the remembered goal, so from then on its poses are
     the goal's. It changes nothing in a trial from a known start. docs/agent.md has
