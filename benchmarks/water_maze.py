@@ -67,7 +67,7 @@ from worlds import load_world
 FORMAT = "sbl water_maze runs 1"
 
 
-def run_one(world: str | None, seed: int, settings: dict, trials: int, streams: str = "one") -> dict:
+def run_one(world: str | None, seed: int, settings: dict, trials: int, streams: str) -> dict:
     """One life of ``trials`` trials: actions, oracle, reached, start and platform per trial, and
     the goal-moved and goal-home-missed events per trial. ``streams``: AgentConfig.streams."""
     w = load_world(world)
@@ -251,7 +251,7 @@ def fail(message: str) -> NoReturn:
     sys.exit(2)
 
 
-def load_saved(path: str, world: str, trials: int, streams: str = "one") -> dict[str, dict[int, dict]]:
+def load_saved(path: str, world: str, trials: int, streams: str) -> dict[str, dict[int, dict]]:
     """Runs saved by ``--save`` (JSON; nothing in it is executed), for the same world, trials and
     streams (a file from before ``--streams`` was offered ran with one)."""
     try:

@@ -48,6 +48,10 @@ def learner_config_for(world: Any) -> LearnerConfig:
     return LearnerConfig(tolerances=tol, max_causes=AGENT_MAX_CAUSES)
 
 
+#: how an agent's randomness is drawn (AgentConfig.streams)
+STREAMS = ("one", "split")
+
+
 @dataclass
 class AgentConfig:
     """How the agent lives in its world.
@@ -85,10 +89,6 @@ class AgentConfig:
     def __post_init__(self) -> None:
         if self.streams not in STREAMS:
             raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
-
-
-#: how an agent's randomness is drawn (AgentConfig.streams)
-STREAMS = ("one", "split")
 
 
 def describe_goal(world: Any) -> str:
