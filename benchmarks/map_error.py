@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> None:
 
     rows = []
     for records in h.view_map.records.values():
-        for x, y, heading, _, step in records:
+        for x, y, heading, _, step, _ in records:
             t = truth.get(int(step))
             if t is None or int(step) in skip:
                 continue

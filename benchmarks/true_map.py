@@ -51,9 +51,9 @@ class TrueViewMap(ViewMap):
         super().__init__(keep=keep)
         self.truth = truth
 
-    def add(self, place: int, x: float, y: float, h: float, var: float, step: int = 0) -> None:
+    def add(self, place: int, x: float, y: float, h: float, var: float, step: int = 0, node: int = -1) -> None:
         tx, ty, th = self.truth()
-        super().add(place, tx, ty, th, 0.25, step)
+        super().add(place, tx, ty, th, 0.25, step)  # no node: the metric map does not move a true pose
 
 
 def run(world_file: str | None, seed: int, trials: int, true_map: bool, similar: float | None = None) -> dict:

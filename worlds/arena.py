@@ -217,6 +217,16 @@ class ArenaWorld(Clocked):
         nominal = nominal_motions(self.spec.robot)
         return {a: (nominal[a].distance, nominal[a].turn) for a in self._actions}
 
+    @property
+    def lens(self) -> tuple[int, float]:
+        """The camera's design: the image's width and the focal length, in pixels.
+
+        Like ``motions``, what the robot is built with, not a percept: the agent
+        turns a column of the image into a bearing with it (engine/agent/corners.py).
+        A flip fault turns the camera without changing it.
+        """
+        return self.spec.camera.width, self.spec.camera.focal
+
     def effect(self, action: str) -> str:
         """The motion an action name drives now (swaps change it)."""
         return self._effect[action]

@@ -51,7 +51,9 @@ import numpy as np
 
 from sbl_lang.terms import Scene
 
+from . import corners as C
 from .localise import LocaliseConfig, ParticleFilter, ViewMap
+from .slam import Slam, SlamConfig
 
 
 @dataclass
@@ -126,6 +128,17 @@ class HomingConfig:
     compares the orders in free space; docs/agent.md has what it does in whole runs:
     E5's trials 5-9 from a median of 4.1 times the oracle to 3.5 over 150 seeds (the
     paired geometric mean 0.92, within the spread between seeds), and E6 worse.
+
+    ``slam`` (on by default) keeps a metric map in a world that offers its camera's lens
+    (engine/agent/slam.py): at the end of each trial every pose of the life, the walls'
+    corners and the goal are solved together, and the solution moves the map of views, the
+    starts and the goal (``metric``: its settings). In a trial begun lost, each view that
+    shows a known corner weighs the guesses by the bearing they predict (``corner_sigma``
+    degrees), after drawing the share ``corner_fresh`` of them afresh where they would see
+    the corner so (``corner_lost`` at the trial's first view), at most ``corner_reach``
+    inches from it; ``corners_known`` weighs the trials from a known start so too.
+    docs/agent.md has what it does: E5's trials 5-9 from a median of 3.92 times the oracle
+    to 2.42 over seeds 1-60 with the draws split (the paired geometric mean 0.69).
     """
 
     enabled: bool = True
@@ -153,7 +166,14 @@ class HomingConfig:
     forget_moved: bool = True
     tour: bool = False
     map_lost: bool = False
+    slam: bool = True
+    corners_known: bool = False
+    corner_sigma: float = 4.0
+    corner_fresh: float = 0.02
+    corner_lost: float = 0.3
+    corner_reach: float = 60.0
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
+    metric: SlamConfig = field(default_factory=SlamConfig)
 
 
 @dataclass
@@ -217,10 +237,79 @@ class Homing:
     filter_spread: float = math.inf
     #: this trial began at a start whose pose was known (the filter began there, not lost)
     _began_known: bool = False
+    #: the camera's design (``world.lens``): without it there are no corners and no metric map
+    lens: C.Lens | None = None
+    #: which colour is the floor, counted from the views
+    floor: C.Floor = field(default_factory=C.Floor)
+    #: the metric map (``slam``, with a lens)
+    metric: Slam | None = None
+    #: the nodes of this trial at which the signal came (they join the map at its end)
+    _signal_nodes: list[int] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.view_map.keep = self.config.localise.records
         self.filter = ParticleFilter(self.rng, self.config.localise)
+
+    def see_with(self, lens: C.Lens) -> None:
+        """The world's camera: with it (and ``slam``) the corners are seen and the map solved."""
+        self.lens = lens
+        if self.config.slam and self.metric is None:
+            self.metric = Slam(self.config.metric)
+
+    def _node(self) -> int:
+        return self.metric.node if self.metric is not None else -1
+
+    def _corners(self, scene: Scene | None, fresh: float) -> None:
+        """The corners a view shows: recorded in the metric map and, in a trial begun lost
+        (or in every trial, with ``corners_known``), weighing the guesses by the bearings the
+        solved corners predict, after drawing the share ``fresh`` of them afresh where they
+        would see a known corner as the view does."""
+        m, c = self.metric, self.config
+        if m is None or self.lens is None or scene is None:
+            return
+        self.floor.count(scene)
+        seen = C.observe(scene, self.lens, self.floor.colour())
+        m.see(seen)
+        if not m.corners or not seen or (self._began_known and not c.corners_known):
+            return
+        f = self.filter
+        k = round(fresh * len(f.x))
+        if k:
+            guesses = C.draw(self.rng, seen, m.corners, k, c.corner_reach, math.radians(2.0))
+            if guesses is not None:
+                f.put(self.rng.choice(len(f.x), size=k, replace=False), *guesses)
+        like = C.likelihood(f.x, f.y, f.h, seen, m.corners, math.radians(c.corner_sigma))
+        if like is not None:
+            f.weigh(like)
+
+    def _solve_map(self) -> None:
+        """Solve the metric map and put its solution in: the poses of the map of views, the
+        starts' poses (other than the first, the frame's origin) and the goal's."""
+        m = self.metric
+        if m is None or not m.solve():
+            return
+        p = m.poses
+        for rows in self.view_map.records.values():
+            nodes = rows[:, 5].astype(int)
+            ok = (nodes >= 0) & (nodes < len(p))
+            rows[ok, 0:3] = p[nodes[ok]]
+        first: dict[int, int] = {}
+        for start, node in m.trials:
+            first.setdefault(start, node)
+        for i, s in enumerate(self.starts):
+            if i and s.pose is not None and i in first:
+                s.pose = (float(p[first[i], 0]), float(p[first[i], 1]), float(p[first[i], 2]))
+        if self.goal is not None and m.stay in m.goals:
+            self.goal = m.goals[m.stay]
+
+    def _signals_join(self, moved: bool) -> None:
+        """This trial's signals join the metric map, on a new stay of the platform if it moved."""
+        if self.metric is None:
+            return
+        if moved:
+            self.metric.moved()
+        for node in self._signal_nodes:
+            self.metric.signal(node)
 
     # ---- trials
     def begin_trial(self, scene: Scene, place: int | None) -> StartMemory:
@@ -247,7 +336,13 @@ class Homing:
         else:
             self.filter.anywhere(self.view_map, place)
             self.filter.see(self.view_map, place, self.steps - self.config.localise.recent)
+        self._signal_nodes = []
+        if self.metric is not None:
+            self.metric.begin(self.starts.index(self.start), (self.x, self.y, self.heading))
+        self._corners(scene, self.config.corner_lost)
         self._update_estimate(place)
+        if self.metric is not None:
+            self.metric.guess[-1] = (self.x, self.y, self.heading)
         return self.start
 
     def end_trial(self, reached: bool) -> tuple[float, float] | None:
@@ -268,6 +363,7 @@ class Homing:
         if s.pose is None and self._start_guess is not None and not (reached and self._late_signal):
             s.pose = self._start_guess  # no signal came: the first sure pose's
         if not reached or not self._signal:
+            self._solve_map()
             return None
         w = [1.0 / (v + d + 1.0) for (_, _, v, d) in self._signal]
         total = sum(w)
@@ -277,6 +373,7 @@ class Homing:
         agree = min(v for (_, _, v, _) in self._signal) + 1.0
         if self.goal is None:
             self.goal, self.goal_variance, self._goal_agree = (gx, gy), var, agree
+            self._signals_join(moved=False)
         else:
             apart = math.dist(self.goal, (gx, gy))
             # homing searched the remembered place and its rings in vain, and the signal came
@@ -287,8 +384,11 @@ class Homing:
                 self.goal = (self.goal[0] + k * (gx - self.goal[0]), self.goal[1] + k * (gy - self.goal[1]))
                 self.goal_variance = (1 - k) * self.goal_variance
                 self._goal_agree = self._goal_agree * agree / (self._goal_agree + agree)
+                self._signals_join(moved=False)
             elif moved or self.missed or var < self.goal_variance:
                 self.goal, self.goal_variance, self._goal_agree = (gx, gy), var, agree
+                self._signals_join(moved=True)
+        self._solve_map()
         return self.goal
 
     # ---- moving
@@ -304,7 +404,7 @@ class Homing:
         return near[: c.similar_places]
 
     def moved_by(self, action: str, blocked: bool, on_goal: bool, place: int | None,
-                 look_alikes: Sequence[int] = ()) -> None:
+                 look_alikes: Sequence[int] = (), scene: Scene | None = None) -> None:
         """One commanded motion and the view after it: move the guesses, weigh them by the
         view's place (or by ``look_alikes``, when given: ``look_alikes()`` gives them for a
         view whose place is not mapped), map the view."""
@@ -320,15 +420,22 @@ class Homing:
         self.steps += 1
         self.trial_steps += 1
         recent = self.steps - self.config.localise.recent
+        if self.metric is not None:
+            self.metric.move(ahead, turn, blocked, (self.x, self.y, self.heading))
         if look_alikes:
             rows = np.vstack([self.view_map.records[p] for p in look_alikes])
             f.see_rows(rows, recent, self.config.similar_widen)
         else:
             f.see(self.view_map, place, recent)
+        self._corners(scene, self.config.corner_fresh)
         if on_goal and self.goal is not None:
             f.near(self.goal, self.goal_variance + self.config.arrive ** 2)
         first = on_goal and not self._signal
         spread = self._update_estimate(place)
+        if self.metric is not None:
+            self.metric.guess[-1] = (self.x, self.y, self.heading)
+            if on_goal:
+                self._signal_nodes.append(self.metric.node)
         if on_goal and spread <= self.config.mapped:
             self._signal.append((self.x, self.y, spread * spread, self.config.drift * self.trial_steps))
         if first:
@@ -381,7 +488,7 @@ class Homing:
                 self.guessing = True
                 self.x, self.y, self.heading = mx, my, mh
         if place is not None and spread <= c.mapped and (c.map_lost or self._began_known or self._signal):
-            self.view_map.add(place, x, y, h, spread * spread, self.steps)
+            self.view_map.add(place, x, y, h, spread * spread, self.steps, self._node())
         if self.sure and self.start is not None and self.start.pose is None and self._start_guess is None:
             self._start_guess = self._start_seen_from_here()
         return spread

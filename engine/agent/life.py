@@ -28,6 +28,7 @@ import numpy as np
 from sbl_lang.terms import Goal, Scene
 
 from ..learner import Learner, LearnerConfig
+from .corners import Lens
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity
 from .homing import Homing, HomingConfig
@@ -182,6 +183,9 @@ class Agent:
         #: path integration, in a world that says what its actions command (None: not offered)
         self.homing = (Homing(motions, self.goals.similar, filter_rng, self.config.homing)
                        if motions is not None and self.config.homing.enabled else None)
+        lens = getattr(world, "lens", None)
+        if self.homing is not None and lens is not None:
+            self.homing.see_with(Lens(int(lens[0]), float(lens[1])))
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -442,7 +446,7 @@ class Agent:
             pg = self.planner.places
             blocked = pg.between(before, after) < self.config.homing.blocked
             alike = self.homing.look_alikes(place, lambda: pg.distances(*pg.vector(after)))
-            self.homing.moved_by(action, blocked, on_goal, place, alike)
+            self.homing.moved_by(action, blocked, on_goal, place, alike, after)
         if place is not None:
             self._searched.add(place)
         if on_goal:

@@ -57,14 +57,16 @@ class LocaliseConfig:
 
 @dataclass
 class ViewMap:
-    """For each place, the poses it was seen at: rows of x, y, heading (radians), variance, and
-    the step it was seen at (the filter does not weigh its guesses by what it has just put in)."""
+    """For each place, the poses it was seen at: rows of x, y, heading (radians), variance, the
+    step it was seen at (the filter does not weigh its guesses by what it has just put in), and
+    the node of the metric map it was seen at (engine/agent/slam.py; -1: none), through which
+    the map's solution moves the pose."""
 
     records: dict[int, np.ndarray] = field(default_factory=dict)
     keep: int = 40
 
-    def add(self, place: int, x: float, y: float, h: float, var: float, step: int = 0) -> None:
-        row = np.array([[x, y, h, var, float(step)]])
+    def add(self, place: int, x: float, y: float, h: float, var: float, step: int = 0, node: int = -1) -> None:
+        row = np.array([[x, y, h, var, float(step), float(node)]])
         old = self.records.get(place)
         rows = row if old is None else np.vstack([old, row])[-self.keep:]
         self.records[place] = rows
@@ -93,7 +95,7 @@ class ParticleFilter:
         """Start lost: guesses drawn from the poses where this view (else any view) was seen."""
         rows = view_map.records.get(place) if place is not None else None
         if rows is None or not len(rows):
-            rows = np.vstack(list(view_map.records.values())) if view_map.records else np.zeros((1, 5))
+            rows = np.vstack(list(view_map.records.values())) if view_map.records else np.zeros((1, 6))
         self._draw(rows, np.arange(self.config.particles))
         self.w = np.full(self.config.particles, 1.0 / self.config.particles)
 
@@ -154,6 +156,26 @@ class ParticleFilter:
             self._draw(rows, idx)
             self.w[idx] = 1.0 / len(self.x)
             self.w /= self.w.sum()
+
+    def weigh(self, like: np.ndarray) -> None:
+        """Weigh the guesses by a likelihood of each (the corners seen); resample when few count."""
+        if not len(self.x) or len(like) != len(self.x):
+            return
+        w = self.w * like
+        total = float(w.sum())
+        if not total > 0:
+            return
+        self.w = w / total
+        if 1.0 / float((self.w ** 2).sum()) < len(self.w) / 2:
+            self._resample()
+
+    def put(self, idx: np.ndarray, x: np.ndarray, y: np.ndarray, h: np.ndarray) -> None:
+        """Replace the guesses ``idx`` by these (fresh ones), each with an even share of weight."""
+        if not len(self.x):
+            return
+        self.x[idx], self.y[idx], self.h[idx] = x, y, h
+        self.w[idx] = 1.0 / len(self.x)
+        self.w /= self.w.sum()
 
     def near(self, point: tuple[float, float], variance: float) -> None:
         """Weigh the guesses by how near they are to a point the robot is known to be near

@@ -188,7 +188,7 @@ def _map_errors_after_30_actions(true_map: bool) -> list[float]:
         agent.cycle(explore_only=True)
     errors = []
     for rows in agent.homing.view_map.records.values():
-        for x, y, h, _, step in rows:
+        for x, y, h, _, step, _ in rows:
             if int(step) in truth:
                 t = truth[int(step)]
                 errors.append(max(abs(x - t[0]), abs(y - t[1]), abs(math.remainder(h - t[2], math.tau))))

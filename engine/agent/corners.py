@@ -1,0 +1,176 @@
+"""Corners as landmarks: where two walls' colours meet in the view.
+
+The map of views (engine/agent/localise.py) says where a view was seen, so it
+says nothing of a pose where the agent has never been: a new start it was never
+put at is a pose like that. A rat in the water maze steers by distal cues; in a
+box of uniquely coloured walls (the paper's arena) the distal cues are the
+corners. Where two walls' colours meet in the image is a corner, and the
+column it is at gives the corner's bearing from the heading. A bearing, unlike
+a view, can be predicted at any pose once the corner's position is known:
+
+- **the observation**: the wall blobs of a view, left to right by their centroid
+  (a colour seen in nearly every view is the floor, not a wall: ``background``).
+  In a closed box every column shows a wall, so the leftmost blob begins at the
+  image's left edge and the rightmost ends at its right edge. A blob of fairly
+  even height has its centroid halfway across it, so the leftmost blob ends at
+  twice its centroid's column, and the rightmost begins as far left of the
+  right edge. Two blobs give the one corner between them twice (the mean is
+  taken), three give the two corners on either side of the middle one. The
+  column becomes a bearing through the camera's lens (image width and focal
+  length in pixels: ``world.lens``, the camera's design, as ``world.motions``
+  is the motors'). In the built-in arena, at 400 random poses, the bearing so
+  found is a median of 1.1 degrees from the true one (``benchmarks`` has no
+  script for it; the check is in tests/agent/test_slam.py);
+- **the map**: where each corner (the ordered pair of colours, left and right) is,
+  is solved with every pose of the agent's life (engine/agent/slam.py);
+- **fresh guesses** (``draw``): at a view that shows a known corner, guesses at
+  random distances and directions from it, each facing so that it sees the
+  corner where the view does (sensor resetting, as from the map of views, but
+  at poses never visited too).
+
+Nothing here reads the world's pose. All randomness is the caller's generator.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sbl_lang.terms import Scene
+
+#: a corner: the colour on its left in the view, and the colour on its right
+Key = tuple[str, str]
+
+
+@dataclass(frozen=True)
+class Lens:
+    """The camera's design: image width and focal length, in pixels."""
+
+    width: int
+    focal: float
+
+    @property
+    def half_view(self) -> float:
+        """Half the horizontal field of view, radians."""
+        return math.atan2(self.width / 2, self.focal)
+
+    def bearing(self, column: float) -> float:
+        """The bearing (radians, left of the heading positive) of a pixel column."""
+        return -math.atan2(column + 0.5 - self.width / 2, self.focal)
+
+
+def blobs(scene: Scene, background: Iterable[str] = ()) -> list[tuple[float, str]]:
+    """The wall blobs of a view, left to right: (centroid column, colour)."""
+    return [(x, c) for x, _, c in _blobs(scene, background)]
+
+
+def _blobs(scene: Scene, background: Iterable[str] = ()) -> list[tuple[float, float, str]]:
+    """The blobs of a view, left to right: (centroid column, centroid row, colour)."""
+    skip = set(background)
+    out = []
+    for p in scene.percepts:
+        if p.name in skip:
+            continue
+        attrs = dict(p.attrs)
+        x, y = attrs.get("x"), attrs.get("y")
+        if isinstance(x, (int, float)) and isinstance(y, (int, float)) and "size" in attrs:
+            out.append((float(x), float(y), p.name))
+    return sorted(out)
+
+
+def observe(scene: Scene, lens: Lens, background: Iterable[str] = ()) -> dict[Key, float]:
+    """The corners a view shows, each with its bearing (radians)."""
+    row = blobs(scene, background)
+    if len(row) < 2 or len({c for _, c in row}) < len(row):
+        return {}
+    left = 2.0 * row[0][0]
+    right = 2.0 * row[-1][0] - lens.width
+    if len(row) == 2:
+        return {(row[0][1], row[1][1]): lens.bearing((left + right) / 2)}
+    return {(row[0][1], row[1][1]): lens.bearing(left), (row[-2][1], row[-1][1]): lens.bearing(right)}
+
+
+@dataclass
+class Floor:
+    """Which colour is the floor: of the colours in at least ``share`` of the views, the one
+    whose centroid lies lowest in the image on average (the walls stand above it)."""
+
+    share: float = 0.3
+    views: int = 0
+    #: per colour: the views it was in, and the sum of its centroid's rows
+    colours: dict[str, int] = field(default_factory=dict)
+    rows: dict[str, float] = field(default_factory=dict)
+
+    def count(self, scene: Scene) -> None:
+        """One more view: which colours were in it, and where."""
+        self.views += 1
+        for _, y, c in _blobs(scene):
+            self.colours[c] = self.colours.get(c, 0) + 1
+            self.rows[c] = self.rows.get(c, 0.0) + y
+
+    def colour(self) -> set[str]:
+        """The floor's colour (every colour while there are too few views to tell)."""
+        if self.views < 10:
+            return set(self.colours)
+        common = [c for c, n in self.colours.items() if n >= self.share * self.views]
+        if not common:
+            return set()
+        return {max(common, key=lambda c: (self.rows[c] / self.colours[c], c))}
+
+
+def draw(rng: np.random.Generator, seen: Mapping[Key, float], known: Mapping[Key, tuple[float, float]],
+         k: int, reach: float, heading_noise: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``k`` guesses that see a known corner where the view does: at a random distance (up
+    to ``reach``) and direction from it, facing so; inside the corners' bounding box when
+    three or more are known. None when the view shows no known corner."""
+    keys = [key for key in seen if key in known]
+    if not keys or k <= 0:
+        return None
+    pts = np.array(list(known.values()))
+    box = (pts.min(axis=0), pts.max(axis=0)) if len(pts) >= 3 else None
+    xs, ys, hs = [], [], []
+    need = k
+    for _ in range(16):
+        m = 8 * need + 32
+        pick = rng.integers(len(keys), size=m)
+        c = np.array([known[keys[i]] for i in pick])
+        b = np.array([seen[keys[i]] for i in pick])
+        r = reach * np.sqrt(rng.random(m))
+        phi = rng.random(m) * 2 * math.pi  # direction from the guess to the corner
+        x = c[:, 0] - r * np.cos(phi)
+        y = c[:, 1] - r * np.sin(phi)
+        h = phi - b + heading_noise * rng.standard_normal(m)
+        if box is not None:
+            ok = (x > box[0][0]) & (x < box[1][0]) & (y > box[0][1]) & (y < box[1][1])
+            x, y, h = x[ok], y[ok], h[ok]
+        xs.append(x[:need])
+        ys.append(y[:need])
+        hs.append(h[:need])
+        need -= len(xs[-1])
+        if need <= 0:
+            break
+    x, y, h = np.concatenate(xs), np.concatenate(ys), np.concatenate(hs)
+    if len(x) < k:
+        return None
+    return x, y, h
+
+
+def likelihood(x: np.ndarray, y: np.ndarray, h: np.ndarray, seen: Mapping[Key, float],
+               known: Mapping[Key, tuple[float, float]], sigma: float) -> np.ndarray | None:
+    """How well each guess (x, y, heading) explains the bearings seen to the known corners:
+    the product over those corners of a normal density of the bearing's error (``sigma``
+    radians), each floored at a thousandth of its best so that one misread corner does not
+    rule a guess out; None when the view shows no known corner."""
+    like = None
+    for key, bearing in seen.items():
+        if key not in known:
+            continue
+        cx, cy = known[key]
+        e = np.angle(np.exp(1j * (np.arctan2(cy - y, cx - x) - h - bearing)))
+        g = np.exp(-0.5 * e * e / (sigma * sigma))
+        g = g + 1e-3 * g.max() + 1e-12
+        like = g if like is None else like * g
+    return like

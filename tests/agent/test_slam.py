@@ -1,0 +1,230 @@
+"""The metric map (engine/agent/slam.py) and the corners it is built on (engine/agent/corners.py).
+
+The expectations come from geometry, not from the code's output: a corner of the built-in
+arena is where two walls of known colours meet (examples/worlds/water_maze.sbl), and a robot
+whose true motions and views are simulated here is placed by the solution nearer its true
+poses than the bent guesses it was given."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from engine.agent import corners as C
+from engine.agent.slam import Slam
+from sbl_lang.terms import Percept, Scene
+from worlds import load_world
+from worlds.spec import Pose
+
+#: the built-in arena's corners (48 inches square; red north, green east, blue south,
+#: yellow west), as (colour on the left, colour on the right) seen from inside
+CORNERS = {("red", "green"): (48.0, 48.0), ("green", "blue"): (48.0, 0.0),
+           ("blue", "yellow"): (0.0, 0.0), ("yellow", "red"): (0.0, 48.0)}
+
+
+def _wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def test_the_bearing_of_a_corner_in_the_arena_is_within_a_few_degrees():
+    w = load_world(None)
+    w.reset(1)
+    lens = C.Lens(*w.lens)
+    rng = np.random.default_rng(0)
+    errors = []
+    for _ in range(200):
+        x, y, h = rng.uniform(5, 43), rng.uniform(5, 43), rng.uniform(0, 360)
+        seen = C.observe(w.set_pose(Pose((x, y, h))), lens, {"white"})
+        for key, b in seen.items():
+            cx, cy = CORNERS[key]  # a key that is not a corner of the box fails here
+            true = _wrap(math.atan2(cy - y, cx - x) - math.radians(h))
+            errors.append(abs(math.degrees(_wrap(b - true))))
+    assert len(errors) > 80
+    assert np.median(errors) < 2.0
+    assert max(errors) < 8.0
+
+
+def test_a_view_of_one_wall_shows_no_corner_and_three_walls_show_two():
+    lens = C.Lens(160, 138.6)
+    one = Scene(None, (Percept("red", (("size", 9000), ("x", 80), ("y", 40))),
+                       Percept("white", (("size", 6000), ("x", 80), ("y", 100)))))
+    assert C.observe(one, lens, {"white"}) == {}
+    three = Scene(None, (Percept("green", (("size", 900), ("x", 140), ("y", 40))),
+                         Percept("red", (("size", 900), ("x", 10), ("y", 40))),
+                         Percept("yellow", (("size", 900), ("x", 70), ("y", 40)))))
+    seen = C.observe(three, lens, ())
+    assert set(seen) == {("red", "yellow"), ("yellow", "green")}
+    # the red blob (centroid at column 10) ends at column 20, left of the centre: a positive bearing
+    assert seen[("red", "yellow")] == pytest.approx(-math.atan2(20.5 - 80, 138.6))
+    assert seen[("yellow", "green")] == pytest.approx(-math.atan2(120.5 - 80, 138.6))
+
+
+def test_the_floor_is_the_lowest_common_colour_once_enough_views_are_counted():
+    f = C.Floor()
+    wall = Percept("red", (("size", 900), ("x", 20), ("y", 40)))
+    floor = Percept("white", (("size", 6000), ("x", 80), ("y", 100)))
+    for _ in range(5):
+        f.count(Scene(None, (wall, floor)))
+    assert f.colour() == {"red", "white"}  # too few views to tell: every colour
+    for _ in range(15):
+        f.count(Scene(None, (wall, floor)))
+    assert f.colour() == {"white"}
+
+
+def test_fresh_guesses_see_the_corner_at_the_bearing_seen_inside_the_known_box():
+    rng = np.random.default_rng(2)
+    seen = {("red", "green"): math.radians(15)}
+    guesses = C.draw(rng, seen, CORNERS, 200, 60.0, 0.0)
+    assert guesses is not None
+    x, y, h = guesses
+    assert len(x) == 200
+    assert ((x > 0) & (x < 48) & (y > 0) & (y < 48)).all()
+    bearing = np.angle(np.exp(1j * (np.arctan2(48 - y, 48 - x) - h)))
+    assert np.allclose(bearing, math.radians(15))
+    assert C.draw(rng, {("blue", "red"): 0.0}, CORNERS, 10, 60.0, 0.0) is None
+
+
+def test_a_guess_that_sees_the_corner_where_the_view_does_is_likelier():
+    x, y, h = np.zeros(3), np.zeros(3), np.array([0.0, 0.3, math.pi])
+    like = C.likelihood(x, y, h, {("red", "green"): 0.0}, {("red", "green"): (10.0, 0.0)}, math.radians(4))
+    assert like is not None and like[0] > 10 * like[1] > 0 and like[0] > 10 * like[2] > 0
+    assert C.likelihood(x, y, h, {("blue", "red"): 0.0}, {("red", "green"): (10.0, 0.0)}, 0.1) is None
+
+
+def _drive(rng, slam, true_start, n, start=0, bend=0.0, offset=(0.0, 0.0, 0.0), goal=None):
+    """A robot in a 48-inch box (the frame: the box's centre is the origin) takes ``n`` random
+    actions (drive 6 inches or turn 30 degrees; 5 % and 2 degrees of error; it turns instead of
+    driving out of the inner 32 inches); it sees each corner within 45 degrees of its
+    heading with 1 degree of error, and the signal within 4 inches of ``goal``. The slam is
+    given the commands, the bearings, and for a guess the true pose bent: turned about the
+    trial's start by ``bend`` degrees per action so far, then moved by ``offset``. Returns the
+    true poses."""
+    corners = {k: (cx - 24, cy - 24) for k, (cx, cy) in CORNERS.items()}
+    x, y, h = true_start
+
+    def guess(i, x, y, h):
+        a = math.radians(bend * i) + offset[2]
+        dx, dy = x - true_start[0], y - true_start[1]
+        return (true_start[0] + offset[0] + math.cos(a) * dx - math.sin(a) * dy,
+                true_start[1] + offset[1] + math.sin(a) * dx + math.cos(a) * dy, h + a)
+
+    true = [(x, y, h)]
+    slam.begin(start, guess(0, x, y, h))
+    for i in range(1, n + 1):
+        inside = abs(x + 6 * math.cos(h)) < 16 and abs(y + 6 * math.sin(h)) < 16
+        drive = inside and rng.random() < 0.6
+        ahead, turn = (6.0, 0.0) if drive else (0.0, float(rng.choice([30.0, -30.0])))
+        h += math.radians(turn) + math.radians(2.0) * rng.standard_normal()
+        d = ahead * (1 + 0.05 * rng.standard_normal())
+        x, y = x + d * math.cos(h), y + d * math.sin(h)
+        slam.move(ahead, turn, False, guess(i, x, y, h))
+        seen = {}
+        for key, (cx, cy) in corners.items():
+            b = _wrap(math.atan2(cy - y, cx - x) - h)
+            if abs(b) < math.radians(45):
+                seen[key] = b + math.radians(1.0) * rng.standard_normal()
+        slam.see(seen)
+        if goal is not None and math.dist((x, y), goal) < 4:
+            slam.signal(slam.node)
+        true.append((x, y, h))
+    return np.array(true)
+
+
+def _error(a, b):
+    return float(np.median(np.hypot(*(a[:, :2] - b[:, :2]).T)))
+
+
+def test_the_solution_unbends_a_bent_frame_and_finds_the_corners():
+    rng = np.random.default_rng(3)
+    slam = Slam()
+    true = _drive(rng, slam, (0.0, 0.0, 0.0), 150, bend=0.2)  # 30 degrees by the end
+    assert slam.solve()
+    guess = np.array(slam.guess)
+    assert _error(guess, true) > 4.0  # the guesses are bent (the test means something)
+    assert _error(slam.poses, true) < 0.5 * _error(guess, true)
+    assert len(slam.corners) >= 3  # a corner seen from too few spots is left out
+    for k, (cx, cy) in CORNERS.items():
+        if k in slam.corners:
+            assert math.dist(slam.corners[k], (cx - 24, cy - 24)) < 6.0  # an eighth of the side
+
+
+def test_a_new_start_is_placed_by_the_corners_it_sees():
+    rng = np.random.default_rng(4)
+    slam = Slam()
+    _drive(rng, slam, (0.0, 0.0, 0.0), 120)
+    slam.solve()
+    # a second start, 15 inches south and facing north; the filter had it 10 inches and 15 degrees off
+    true = _drive(rng, slam, (0.0, -15.0, math.pi / 2), 40, start=1, offset=(6.0, 8.0, math.radians(15)))
+    first = np.array(slam.guess[-41:])
+    assert _error(first, true) > 5.0
+    assert slam.solve()
+    assert _error(slam.poses[-41:], true) < 2.0
+
+
+def test_the_goal_is_where_the_signals_came_and_a_move_starts_another():
+    rng = np.random.default_rng(5)
+    slam = Slam()
+    _drive(rng, slam, (0.0, 0.0, 0.0), 200, goal=(8.0, 8.0))
+    slam.moved()
+    _drive(rng, slam, (0.0, 0.0, 0.0), 200, goal=(0.0, -10.0))
+    assert slam.solve()
+    assert {s for _, s in slam.signals} == {0, 1}
+    # each goal lies within the 4 inches of its true place where the signal comes
+    assert math.dist(slam.goals[0], (8.0, 8.0)) < 4.0
+    assert math.dist(slam.goals[1], (0.0, -10.0)) < 4.0
+
+
+def test_nothing_to_solve_before_a_motion():
+    slam = Slam()
+    assert not slam.solve()
+    slam.begin(0, (0.0, 0.0, 0.0))
+    assert not slam.solve()
+
+
+def _arena_run(seed: int, trials: int):
+    """An E5 run in the built-in arena, with the world's true pose at each of the metric map's
+    nodes (read for measuring only, in the agent's frame)."""
+    from benchmarks.common import in_frame
+    from engine.agent import Agent, AgentConfig
+
+    world = load_world(None)
+    agent = Agent(world, config=AgentConfig(seed=seed))
+    h = agent.homing
+    truth: list[tuple[float, float, float]] = []
+    begin, moved = h.begin_trial, h.moved_by
+
+    def begin_trial(*a, **k):
+        out = begin(*a, **k)
+        truth.append(world.pose)
+        return out
+
+    def moved_by(*a, **k):
+        moved(*a, **k)
+        truth.append(world.pose)
+
+    h.begin_trial, h.moved_by = begin_trial, moved_by
+    agent.run_trials(trials)
+    origin = truth[0]
+    return agent, np.array([in_frame(p, origin) for p in truth]), origin
+
+
+def _nearer_than_the_filter(seed: int) -> None:
+    agent, true, _ = _arena_run(seed, 4)
+    m = agent.homing.metric
+    assert m is not None and len(m.guess) == len(true) == len(m.poses)
+    filtered, solved = _error(np.array(m.guess), true), _error(m.poses, true)
+    assert solved < filtered, (solved, filtered)
+
+
+def test_in_the_arena_the_solution_is_nearer_the_true_poses_than_the_filter_was():
+    """Over E5's trials 1-4 (trial 4 from a start never visited), the median distance from
+    the true pose of the solution's poses, against the filter's at the time."""
+    _nearer_than_the_filter(1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [2, 3, 4, 5, 6])
+def test_in_the_arena_the_solution_is_nearer_the_true_poses_on_more_seeds(seed):
+    _nearer_than_the_filter(seed)
