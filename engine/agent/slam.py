@@ -28,10 +28,14 @@ once. At the end of each trial this solves, by least squares:
 The loss is robust (``loss``: "cauchy", "soft_l1" or "linear", each residual
 in its standard deviations), so that a misread corner or a slide the wall
 test missed does not bend the rest. The unknowns start where the last solution
-had them and, for the poses since, where the filter had them; Levenberg-
-Marquardt steps with the sparse normal equations (scipy) do the rest, at most
-``iterations`` of them; the wall test then runs on the solution and the
-problem is solved once more from it.
+had them; the poses since join ``chunk`` at a time, each chunk started from
+the last solved pose by the motions commanded (a trial's first pose where the
+filter had it, and a trial from a start never seen before where its summed
+motions fit its bearings and signals best, on a grid of ``align_turn`` degrees
+and ``align_step`` inches), and each chunk is solved with everything before it
+by Levenberg-Marquardt steps on the sparse normal equations (scipy), at most
+``iterations`` of them with a soft_l1 loss and as many with ``loss``. The
+wall test then runs on the solution and the whole is solved once more.
 
 Nothing here reads the world's pose and nothing is random.
 """
@@ -220,7 +224,7 @@ class Slam:
     def _align(self, chain: np.ndarray, first: int, end: int) -> np.ndarray | None:
         """``chain`` turned and moved to where its bearings to the known corners and its signals
         to the known goals fit best: every heading ``align_turn`` degrees apart and every
-        position ``align_step`` inches apart within the corners' bounds, each residual capped
+        position of ``_grid``, each residual capped
         at 3 standard deviations (twice the bearing's and the goal's). None with fewer than
         3 bearings to known corners."""
         c = self.config
@@ -231,10 +235,7 @@ class Slam:
         at = np.array([i for i, _, _ in obs])
         cxy = np.array([q for _, q, _ in obs])
         ob = np.array([b for _, _, b in obs])
-        pts = np.array(list(self.corners.values()))
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        X, Y = (v.ravel() for v in np.meshgrid(np.arange(lo[0], hi[0] + 1e-9, c.align_step),
-                                               np.arange(lo[1], hi[1] + 1e-9, c.align_step)))
+        X, Y = self._grid()
         sb = 2 * math.radians(c.bearing)
         best = (math.inf, 0.0, 0.0, 0.0)
         for th in np.radians(np.arange(0.0, 360.0, c.align_turn)):
@@ -259,6 +260,20 @@ class Slam:
         out[:, 1] = by + st * chain[:, 0] + ct * chain[:, 1]
         out[:, 2] = th + chain[:, 2]
         return out
+
+    def _grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """The positions ``_align`` tries: every ``align_step`` inches within the bounds of the
+        solved corners that lie within 100 inches of a solved pose (a corner seen from few
+        places can be solved far off), at most 2500 of them (the step grows)."""
+        pts = np.array(list(self.corners.values()))
+        if len(self.poses):
+            d = np.hypot(pts[:, None, 0] - self.poses[None, :, 0], pts[:, None, 1] - self.poses[None, :, 1])
+            near = pts[d.min(axis=1) <= 100.0]
+            pts = near if len(near) >= 2 else np.vstack([self.poses[:, :2].min(axis=0), self.poses[:, :2].max(axis=0)])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        step = max(self.config.align_step, math.sqrt(float(np.prod(hi - lo + 1e-9)) / 2500.0))
+        X, Y = np.meshgrid(np.arange(lo[0], hi[0] + 1e-9, step), np.arange(lo[1], hi[1] + 1e-9, step))
+        return X.ravel(), Y.ravel()
 
     def _vector(self, p: np.ndarray, corners: Mapping[Key, tuple[float, float]], shape: Solution) -> np.ndarray:
         goals = []
