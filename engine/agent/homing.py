@@ -137,8 +137,9 @@ class HomingConfig:
     degrees), after drawing the share ``corner_fresh`` of them afresh where they would see
     the corner so (``corner_lost`` at the trial's first view), at most ``corner_reach``
     inches from it; ``corners_known`` weighs the trials from a known start so too.
-    docs/agent.md has what it does: E5's trials 5-9 from a median of 3.92 times the oracle
-    to 2.42 over seeds 1-60 with the draws split (the paired geometric mean 0.69).
+    docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
+    to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
+    in 60 runs instead of 26.
     """
 
     enabled: bool = True

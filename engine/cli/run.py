@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=0 \\\n"
             "      --homing tried_by_homing=false --homing forget_moved=false\n"
             "      (E6 without the settings that serve a platform that moves)\n"
+            "  sbl run --trials 9 --homing slam=false   (E5 without the metric map)\n"
             "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl\n"
             "  sbl run examples/worlds/walkthrough.sbl --goal examples/goals/walkthrough.sbl --steps 100"
         ),
