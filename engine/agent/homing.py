@@ -139,7 +139,8 @@ class HomingConfig:
     inches from it; ``corners_known`` weighs the trials from a known start so too.
     docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
     to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
-    in 60 runs instead of 26.
+    in 60 runs instead of 26; and E6 worse: the new place found sooner than trial 1 after
+    55 of 96 moves instead of 68.
     """
 
     enabled: bool = True
