@@ -345,14 +345,15 @@ def test_the_water_maze_refuses_what_it_cannot_use_before_running(args, says, tm
 
 def test_ctrl_c_stops_the_water_maze_runs_and_keeps_the_finished_ones(tmp_path):
     """Ctrl-C after the first run: exit 130, no traceback, the summary and the saved file hold
-    the run that finished and nothing else."""
+    the run that finished and nothing else. (Four trials a run, a few seconds each, so that on
+    a loaded machine the next run does not end before the Ctrl-C arrives.)"""
     import signal
     import subprocess
     import time
 
     saved = tmp_path / "runs.json"
     proc = subprocess.Popen(
-        [sys.executable, "-u", str(BENCHMARKS / "water_maze.py"), "--seeds", "2,4,6", "--trials", "1",
+        [sys.executable, "-u", str(BENCHMARKS / "water_maze.py"), "--seeds", "2,4,6", "--trials", "4",
          "--late", "1", "--jobs", "1", "--save", str(saved)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     first = proc.stdout.readline()
