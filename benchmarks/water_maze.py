@@ -328,6 +328,10 @@ def main(argv: list[str] | None = None) -> None:
                                    or not (target.parent if str(target.parent) else Path(".")).is_dir()):
             ap.error(f"{option} {value}: not a file in an existing folder")
 
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        # started in the background by a script, which ignores Ctrl-C for its children: a
+        # SIGINT sent on purpose still stops the runs and keeps the finished ones
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     jobs = [(name, seed, args.world, args.variants[name], args.trials, args.streams)
             for name in args.variants for seed in args.seeds]
     runs: dict[str, dict[int, dict]] = {name: {} for name in args.variants}

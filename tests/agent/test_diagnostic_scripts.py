@@ -361,7 +361,7 @@ def test_ctrl_c_stops_the_water_maze_runs_and_keeps_the_finished_ones(tmp_path):
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err
     assert "Traceback" not in err
     assert "interrupted after 1 of 3 runs" in err
     assert "default: 1 run of water_maze" in out
