@@ -231,3 +231,28 @@ def test_in_the_arena_the_solution_is_nearer_the_true_poses_in_most_runs():
     "A metric map")."""
     errors = {seed: _errors(seed) for seed in (2, 3, 4, 5, 6)}
     assert sum(solved < filtered for filtered, solved in errors.values()) >= 4, errors
+
+
+def test_the_jacobian_is_the_derivative_of_the_residuals():
+    """The solver's steps use an analytic Jacobian: it must match central differences."""
+    from engine.agent.slam import Solution
+
+    rng = np.random.default_rng(1)
+    slam = Slam()
+    _drive(rng, slam, (0.0, 0.0, 0.0), 40, goal=(0.0, 0.0))
+    slam.signals += [(10, 0), (20, 0)]
+    slam.begin(0, (0.1, 0.2, 0.05))  # a second trial from the first start: a tie
+    slam.move(6.0, 0.0, False, (6.0, 0.0, 0.0))
+    n = len(slam.guess)
+    corners = sorted({k for _, k, _ in slam.seen})
+    slam._near = [i % 3 == 0 for i in range(n)]  # some drives loosened at a wall
+    f = slam._residuals(Solution(n, corners, [0]))
+    x = np.concatenate([np.array(slam.guess).ravel() + 0.3 * rng.normal(size=3 * n),
+                        20 * rng.normal(size=2 * len(corners)), [3.0, 4.0]])
+    r, J = f(x, True)
+    numeric = np.empty((len(r), len(x)))
+    for i in range(len(x)):
+        e = np.zeros(len(x))
+        e[i] = 1e-6
+        numeric[:, i] = (f(x + e, False)[0] - f(x - e, False)[0]) / 2e-6
+    assert np.abs(J.toarray() - numeric).max() < 1e-5
