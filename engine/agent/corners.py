@@ -52,19 +52,9 @@ class Lens:
     width: int
     focal: float
 
-    @property
-    def half_view(self) -> float:
-        """Half the horizontal field of view, radians."""
-        return math.atan2(self.width / 2, self.focal)
-
     def bearing(self, column: float) -> float:
         """The bearing (radians, left of the heading positive) of a pixel column."""
         return -math.atan2(column + 0.5 - self.width / 2, self.focal)
-
-
-def blobs(scene: Scene, background: Iterable[str] = ()) -> list[tuple[float, str]]:
-    """The wall blobs of a view, left to right: (centroid column, colour)."""
-    return [(x, c) for x, _, c in _blobs(scene, background)]
 
 
 def _blobs(scene: Scene, background: Iterable[str] = ()) -> list[tuple[float, float, str]]:
@@ -83,7 +73,7 @@ def _blobs(scene: Scene, background: Iterable[str] = ()) -> list[tuple[float, fl
 
 def observe(scene: Scene, lens: Lens, background: Iterable[str] = ()) -> dict[Key, float]:
     """The corners a view shows, each with its bearing (radians)."""
-    row = blobs(scene, background)
+    row = [(x, c) for x, _, c in _blobs(scene, background)]  # the wall blobs, left to right
     if len(row) < 2 or len({c for _, c in row}) < len(row):
         return {}
     left = 2.0 * row[0][0]

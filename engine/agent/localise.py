@@ -186,10 +186,7 @@ class ParticleFilter:
         like = np.exp(-0.5 * d2 / variance)
         if float(self.w @ like) < 1e-3:
             return
-        w = self.w * (like + 1e-3)
-        self.w = w / w.sum()
-        if 1.0 / float((self.w ** 2).sum()) < len(self.w) / 2:
-            self._resample()
+        self.weigh(like + 1e-3)
 
     def _resample(self) -> None:
         n = len(self.w)
