@@ -140,7 +140,13 @@ class HomingConfig:
     docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
     to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
     in 60 runs instead of 26; and E6 worse: the new place found sooner than trial 1 after
-    55 of 96 moves instead of 68.
+    55 of 96 moves instead of 68. ``map_moved`` (on) lets the map decide, in a trial whose
+    homing missed the goal, whether the platform moved: the trial's signals join it as a
+    new stay of the platform, which is merged back into the one before when the two solved
+    points lie within ``arrive`` and the widest ring of each other; without it the filter's
+    estimates with the signal on decide, and they are drawn towards the remembered goal.
+    With it, too, where each goal scene was met (for ``tried_by_homing``) is the map's
+    solved pose of that moment once solved, not the filter's at the time.
     """
 
     enabled: bool = True
@@ -174,6 +180,7 @@ class HomingConfig:
     corner_fresh: float = 0.02
     corner_lost: float = 0.3
     corner_reach: float = 60.0
+    map_moved: bool = True
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
     metric: SlamConfig = field(default_factory=SlamConfig)
 
@@ -257,9 +264,6 @@ class Homing:
         self.lens = lens
         if self.config.slam and self.metric is None:
             self.metric = Slam(self.config.metric)
-
-    def _node(self) -> int:
-        return self.metric.node if self.metric is not None else -1
 
     def _corners(self, scene: Scene | None, fresh: float) -> None:
         """The corners a view shows: recorded in the metric map and, in a trial begun lost
@@ -364,6 +368,8 @@ class Homing:
         s.trials += 1
         if s.pose is None and self._start_guess is not None and not (reached and self._late_signal):
             s.pose = self._start_guess  # no signal came: the first sure pose's
+        if reached and self.missed and self._moved_by_map():
+            return self.goal
         if not reached or not self._signal:
             self._solve_map()
             return None
@@ -392,6 +398,56 @@ class Homing:
                 self._signals_join(moved=True)
         self._solve_map()
         return self.goal
+
+    @property
+    def follows_map(self) -> bool:
+        """Where goal scenes were met is taken from the metric map once solved (``map_moved``)."""
+        return self.metric is not None and self.config.map_moved
+
+    @property
+    def map_node(self) -> int:
+        """The metric map's current node (-1: no map)."""
+        return self.metric.node if self.metric is not None else -1
+
+    def where_met(self, met: Sequence[tuple[float, float, int, bool]]) -> list[tuple[float, float]]:
+        """Where a goal scene was met on the signal (x, y, node, the filter sure): at the metric
+        map's solved pose of the node once solved (``follows_map``), else where the filter had
+        it, if it was sure."""
+        solved = self.metric.poses if self.follows_map and self.metric is not None else None
+        out = []
+        for x, y, node, sure in met:
+            if solved is not None and 0 <= node < len(solved):
+                out.append((float(solved[node, 0]), float(solved[node, 1])))
+            elif sure:
+                out.append((x, y))
+        return out
+
+    def _moved_by_map(self) -> bool:
+        """In a trial whose homing missed the goal, the metric map decides whether the platform
+        moved (``map_moved``): the trial's signals join it on a new stay, it is solved, and
+        the stay is merged back into the one before when the two solved points lie within
+        ``arrive`` and the widest ring of each other. False when the map cannot decide (no
+        map, no signal, or no point solved for the stay before), and the filter's
+        estimates decide as without a map."""
+        m = self.metric
+        if not self.config.map_moved or m is None or not self._signal_nodes or m.stay not in m.goals:
+            return False
+        before = m.stay
+        self._signals_join(moved=True)
+        self._solve_map()
+        if m.stay not in m.goals:
+            m.unmove()
+            self._solve_map()
+            return True
+        if math.dist(m.goals[m.stay], m.goals[before]) <= self.config.arrive + max(self.config.rings, default=0.0):
+            m.unmove()
+            self._solve_map()
+            return True
+        self.goal = m.goals[m.stay]
+        var = min((v + d for (_, _, v, d) in self._signal), default=self.config.mapped ** 2) + 1.0
+        agree = min((v for (_, _, v, _) in self._signal), default=self.config.mapped ** 2) + 1.0
+        self.goal_variance, self._goal_agree = var, agree
+        return True
 
     # ---- moving
     def look_alikes(self, place: int | None, distances: Callable[[], np.ndarray]) -> list[int]:
@@ -490,7 +546,7 @@ class Homing:
                 self.guessing = True
                 self.x, self.y, self.heading = mx, my, mh
         if place is not None and spread <= c.mapped and (c.map_lost or self._began_known or self._signal):
-            self.view_map.add(place, x, y, h, spread * spread, self.steps, self._node())
+            self.view_map.add(place, x, y, h, spread * spread, self.steps, self.map_node)
         if self.sure and self.start is not None and self.start.pose is None and self._start_guess is None:
             self._start_guess = self._start_seen_from_here()
         return spread

@@ -170,8 +170,9 @@ class Agent:
         self._burst = 0
         #: the places where each goal scene was met with the goal signal on
         self.goal_places: dict[str, set[int]] = {}
-        #: where, in the homing frame, each goal scene was met with the goal signal on
-        self.goal_poses: dict[str, list[tuple[float, float]]] = {}
+        #: where, in the homing frame, each goal scene was met with the goal signal on: the
+        #: filter's x and y, the metric map's node (-1: none) and whether the filter was sure
+        self.goal_poses: dict[str, list[tuple[float, float, int, bool]]] = {}
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
         #: the sweep after the goal was concluded moved (HomingConfig.sweep), this trial
@@ -253,7 +254,7 @@ class Agent:
                 break
             if g.name in self.goals.tried:
                 continue
-            if any(math.dist(p, h.goal) <= reach for p in self.goal_poses.get(g.name, ())):
+            if any(math.dist(p, h.goal) <= reach for p in h.where_met(self.goal_poses.get(g.name, ()))):
                 for ev in self.goals.give_up(g.name, self.world.step):
                     self._goal_event(ev)
 
@@ -455,9 +456,10 @@ class Agent:
             if ev.goal is not None and place is not None:
                 self.goal_places.setdefault(ev.goal, set()).add(place)
             h = self.homing
-            if ev.goal is not None and h is not None and h.filter_spread <= h.config.mapped:
+            sure = h is not None and h.filter_spread <= h.config.mapped
+            if ev.goal is not None and h is not None and (sure or h.follows_map):
                 poses = self.goal_poses.setdefault(ev.goal, [])
-                poses.append((h.x, h.y))
+                poses.append((h.x, h.y, h.map_node if h.follows_map else -1, sure))
                 del poses[:-h.config.localise.records]  # the latest, as the map keeps them
             self._reset_tracking()
         elif (target is not None and planned and not self.goal_places.get(target)

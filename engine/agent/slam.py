@@ -145,6 +145,14 @@ class Slam:
         """The platform moved: the signals from now on are on another point."""
         self.stay += 1
 
+    def unmove(self) -> None:
+        """The platform did not move after all: the last stay's signals are on the one before."""
+        if self.stay == 0:
+            return
+        self.signals = [(nd, self.stay - 1 if s == self.stay else s) for nd, s in self.signals]
+        self.goals.pop(self.stay, None)
+        self.stay -= 1
+
     # ---- solving
     def solve(self) -> bool:
         """Solve for every pose, corner and goal; False when there is nothing to solve.

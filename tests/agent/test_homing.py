@@ -346,7 +346,7 @@ def _agent_at_a_goal_searched_in_vain(began_known: bool = True) -> Agent:
     agent.start()
     scene = agent.scene
     agent.goals.goals[:] = [Goal("g1", scene.percepts, 3, 0), Goal("g2", scene.percepts, 1, 0)]
-    agent.goal_poses = {"g1": [(1.0, -1.0)], "g2": [(30.0, 30.0)]}
+    agent.goal_poses = {"g1": [(1.0, -1.0, -1, True)], "g2": [(30.0, 30.0, -1, True)]}
     h = agent.homing
     h.goal, h.goal_variance = (0.0, 0.0), 4.0
     h._searched_in_vain, h._began_known, h.missed = True, began_known, True
@@ -359,11 +359,28 @@ def test_goal_scenes_met_where_homing_searched_in_vain_count_as_tried():
     assert agent.goals.tried == {"g1"} and not agent.goals.moved
     # once the scene met far away is tried as well, every scene is: the goal moved, and the
     # agent sweeps the box for it
-    agent.goal_poses["g2"] = [(5.0, 5.0)]
+    agent.goal_poses["g2"] = [(5.0, 5.0, -1, True)]
     agent._tried_by_homing()
     assert agent.goals.moved
     action, planned, _ = agent.choose()
     assert planned and agent.via == "sweep" and action == "forward"
+
+
+def test_where_a_goal_scene_was_met_follows_the_metric_map_once_solved():
+    """The filter had g2 met 30 inches away (or was not sure where it was); the metric map
+    solved that node next to the remembered goal: homing's search there tried g2 as well."""
+    agent = _agent_at_a_goal_searched_in_vain()
+    h = agent.homing
+    assert h.follows_map  # the built-in arena offers the camera's lens
+    h.metric.poses = np.array([[30.0, 30.0, 0.0], [2.0, 1.0, 0.0]])
+    agent.goal_poses["g2"] = [(30.0, 30.0, 1, True)]
+    agent.goal_poses["g1"] = [(9.0, 9.0, 7, False)]  # not solved yet, the filter unsure: unknown
+    assert h.where_met(agent.goal_poses["g2"]) == [(2.0, 1.0)]
+    assert h.where_met(agent.goal_poses["g1"]) == []
+    agent._tried_by_homing()
+    assert agent.goals.tried == {"g2"} and not agent.goals.moved
+    h.config.map_moved = False  # without it the filter's poses, as before
+    assert h.where_met(agent.goal_poses["g2"]) == [(30.0, 30.0)]
 
 
 def test_a_trial_begun_lost_does_not_count_goal_scenes_tried_by_homing():

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from engine.agent import corners as C
+from engine.agent.homing import Homing, HomingConfig, StartMemory
 from engine.agent.slam import Slam
 from sbl_lang.terms import Percept, Scene
 from worlds import load_world
@@ -174,6 +175,49 @@ def test_the_goal_is_where_the_signals_came_and_a_move_starts_another():
     # each goal lies within the 4 inches of its true place where the signal comes
     assert math.dist(slam.goals[0], (8.0, 8.0)) < 4.0
     assert math.dist(slam.goals[1], (0.0, -10.0)) < 4.0
+
+
+def _missed_trial(new_goal, **config):
+    """Homing with a metric map that knows the goal at (8, 8) from a first trial; in a second
+    trial homing missed it and the signal came near ``new_goal``."""
+    rng = np.random.default_rng(10)
+    h = Homing({}, lambda a, b: a == b, rng, HomingConfig(**config))
+    h.metric = Slam()
+    _drive(rng, h.metric, (0.0, 0.0, 0.0), 200, goal=(8.0, 8.0))
+    assert h.metric.solve()
+    h.goal, h.goal_variance = h.metric.goals[0], 4.0
+    first = len(h.metric.signals)
+    _drive(rng, h.metric, (0.0, 0.0, 0.0), 300, goal=new_goal)
+    h._signal_nodes = [nd for nd, _ in h.metric.signals[first:]]
+    del h.metric.signals[first:]
+    assert len(h._signal_nodes) >= 3  # the signal came (the test means something)
+    h.start, h.starts = StartMemory(Scene(frozenset()), (0.0, 0.0, 0.0)), []
+    h.missed = True
+    return h
+
+
+def test_after_a_missed_homing_the_map_tells_that_the_platform_moved():
+    h = _missed_trial((0.0, -10.0))
+    h.end_trial(reached=True)
+    assert h.metric.stay == 1  # a new stay of the platform
+    # each stay within the 4 inches where the signal comes, and 2 more for the poses' error
+    assert math.dist(h.goal, (0.0, -10.0)) < 6.0  # the new place
+    assert math.dist(h.metric.goals[0], (8.0, 8.0)) < 6.0  # the old stay is kept apart
+
+
+def test_after_a_missed_homing_the_map_keeps_a_platform_that_did_not_move():
+    h = _missed_trial((8.0, 8.0))
+    h.end_trial(reached=True)
+    assert h.metric.stay == 0
+    assert {s for _, s in h.metric.signals} == {0}  # the new signals joined the one stay
+    assert math.dist(h.goal, (8.0, 8.0)) < 6.0
+
+
+def test_without_map_moved_a_missed_trial_with_an_unsure_filter_leaves_the_goal():
+    h = _missed_trial((0.0, -10.0), map_moved=False)
+    h.end_trial(reached=True)  # the filter was never sure on the goal: nothing to go by
+    assert h.metric.stay == 0 and {s for _, s in h.metric.signals} == {0}
+    assert math.dist(h.goal, (8.0, 8.0)) < 6.0  # the old place stays the goal
 
 
 def test_nothing_to_solve_before_a_motion():
