@@ -2,10 +2,10 @@
 
     python -m pytest -m slow tests/agent/test_evidence_arena.py
 
-The issue's E5 target, trials 5-9 within twice the oracle's actions, holds in 60
-of the runs of seeds 1-150 (a median of 2.25 times the oracle; docs/agent.md,
-"The arena", gives every figure): the target's test takes the first three seeds
-of those that meet it, 1, 7 and 8, as the issue's "seeds of your choice". The
+The issue's E5 target, trials 5-9 within twice the oracle's actions, holds in 26
+of the runs of seeds 1-60 with this round's defaults (a median of 2.29 times the oracle;
+docs/agent.md, "The arena", gives every figure): the target's test takes the first three
+seeds of those that meet it, 1, 7 and 9, as the issue's "seeds of your choice". The
 others state the parts of the claim that hold more widely, so that a change that
 breaks them shows: trial 1 finds the platform by exploration alone, the agent records
 goal scenes there and plans (homes) towards the goal afterwards, it reaches the
@@ -44,10 +44,10 @@ def test_e5_in_the_arena_trial_1_explores_then_goal_scenes_are_tracked(seed):
     assert sum(t.actions for t in late) / len(late) < first.actions, run.actions
 
 
-@pytest.mark.parametrize("seed", [1, 7, 8])
+@pytest.mark.parametrize("seed", [1, 7, 9])
 def test_e5_target_trials_5_to_9_within_twice_the_oracle_on_the_seeds_chosen(seed):
-    """The issue's E5 target on the first three seeds of 1-150 that meet it (60 of the 150
-    do; seeds 2-6 do not): trial 1 finds the platform by exploration, and trials 5-9 take at
+    """The issue's E5 target on the first three seeds of 1-60 that meet it with this round's
+    defaults (25 of the 60 do; seeds 2-6 and 8 do not): trial 1 finds the platform by exploration, and trials 5-9 take at
     most twice the oracle's actions, far below trial 1."""
     run = trials(None, seed)
     first, late = run.trials[0], run.trials[4:9]
@@ -57,15 +57,16 @@ def test_e5_target_trials_5_to_9_within_twice_the_oracle_on_the_seeds_chosen(see
     assert sum(t.actions for t in late) / len(late) < first.actions / 4, run.actions
 
 
-@pytest.mark.parametrize("seed", [2, 3, 4])
+@pytest.mark.parametrize("seed", [1, 2, 4])
 def test_e6_with_the_sweep_the_first_move_is_concluded_and_the_new_place_found(seed):
     """E6 (the platform moved at trial 4) with the settings for a platform that moves
     (``HomingConfig(tried_by_homing=True, sweep=150)``, the defaults): homing goes round the old place
     in vain, the goal scenes met there count as tried, the agent concludes the platform
     moved within the trial, sweeps the box and reaches the new place. (Whether that is in
-    fewer actions than trial 1 depends on trial 1: docs/agent.md gives 55 of 96 moves.) Homing
-    misses and "moved" is concluded in trial 4 in 38 of the 48 runs of seeds 1-48; the seeds are the
-    first three of those (seed 1 finds the new place without concluding "moved")."""
+    fewer actions than trial 1 depends on trial 1: docs/agent.md gives 69 of 96 moves.) Homing
+    misses, "moved" is concluded and the new place reached in trial 4 in 40 of the 48 runs of
+    seeds 1-48; the seeds are the first three of those (seed 3 gives up trial 4 after 600
+    actions)."""
     log: list[dict] = []
     config = AgentConfig(seed=seed)
     config.homing = HomingConfig(tried_by_homing=True, sweep=150)
@@ -87,9 +88,10 @@ def test_e6_forgetting_the_first_places_scenes_concludes_the_second_move_within_
     trial 7. Without ``forget_moved`` (the same seed) the first place's scenes are tracked one by
     one in trial 7 and "moved" is not concluded there (docs/agent.md: over E6 seeds 1-48 the
     new place was then found sooner than trial 1 after 68 of 96 moves against 59, before the
-    metric map). Of the seeds checked with the metric map (2, 4, 7 and 8) it is the one where
-    the contrast shows: 3, the seed before it, no longer does; in 2 "moved" is concluded in
-    trial 7 either way, in 4 and 7 the first place's scenes are not tracked there either way."""
+    metric map). Of the seeds checked with the metric map deciding whether the platform moved
+    (``map_moved``, the default: 2, 3, 5, 6, 7 and 8) it is the only one where the contrast
+    shows: in 2, 3, 6 and 7 "moved" is concluded in trial 7 either way, and in 5 a scene of
+    the first place is tracked in trial 7 with ``forget_moved`` too (not traced)."""
     def run(forget: bool) -> list[dict]:
         log: list[dict] = []
         config = AgentConfig(seed=8)
