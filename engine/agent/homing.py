@@ -140,10 +140,12 @@ class HomingConfig:
     docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
     to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
     in 60 runs instead of 26; and E6 worse: the new place found sooner than trial 1 after
-    55 of 96 moves instead of 68. ``map_moved`` (on) lets the map decide, in a trial whose
-    homing missed the goal, whether the platform moved: the trial's signals join it as a
-    new stay of the platform, which is merged back into the one before when the two solved
-    points lie within ``arrive`` and the widest ring of each other; without it the filter's
+    55 of 96 moves instead of 68, until ``map_moved`` (69 of 96).
+
+    ``map_moved`` (on) lets the map decide, in a trial whose homing missed the goal,
+    whether the platform moved: the trial's signals join it as a new stay of the
+    platform, which is merged back into the one before when the two solved points lie
+    within ``arrive`` and the widest ring of each other; without it the filter's
     estimates with the signal on decide, and they are drawn towards the remembered goal.
     With it, too, where each goal scene was met (for ``tried_by_homing``) is the map's
     solved pose of that moment once solved, not the filter's at the time.
