@@ -437,11 +437,8 @@ class Homing:
         before = m.stay
         self._signals_join(moved=True)
         self._solve_map()
-        if m.stay not in m.goals:
-            m.unmove()
-            self._solve_map()
-            return True
-        if math.dist(m.goals[m.stay], m.goals[before]) <= self.config.arrive + max(self.config.rings, default=0.0):
+        new = m.goals.get(m.stay)
+        if new is None or math.dist(new, m.goals[before]) <= self.config.arrive + max(self.config.rings, default=0.0):
             m.unmove()
             self._solve_map()
             return True
