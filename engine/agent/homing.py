@@ -379,8 +379,7 @@ class Homing:
         total = sum(w)
         gx = sum(p[0] * k for p, k in zip(self._signal, w)) / total
         gy = sum(p[1] * k for p, k in zip(self._signal, w)) / total
-        var = min(v + d for (_, _, v, d) in self._signal) + 1.0
-        agree = min(v for (_, _, v, _) in self._signal) + 1.0
+        var, agree = self._signal_variances()
         if self.goal is None:
             self.goal, self.goal_variance, self._goal_agree = (gx, gy), var, agree
             self._signals_join(moved=False)
@@ -388,7 +387,7 @@ class Homing:
             apart = math.dist(self.goal, (gx, gy))
             # homing searched the remembered place and its rings in vain, and the signal came
             # beyond them: the goal moved, however unsure both positions are
-            moved = self._searched_in_vain and apart > self.config.arrive + max(self.config.rings, default=0.0)
+            moved = self._searched_in_vain and apart > self.reach
             if not moved and apart <= self.config.moved * math.sqrt(agree + self._goal_agree) + self.config.arrive:
                 k = self.goal_variance / (self.goal_variance + var)
                 self.goal = (self.goal[0] + k * (gx - self.goal[0]), self.goal[1] + k * (gy - self.goal[1]))
@@ -400,6 +399,11 @@ class Homing:
                 self._signals_join(moved=True)
         self._solve_map()
         return self.goal
+
+    @property
+    def reach(self) -> float:
+        """How far round the remembered goal homing searches: ``arrive`` and the widest ring."""
+        return self.config.arrive + max(self.config.rings, default=0.0)
 
     @property
     def follows_map(self) -> bool:
@@ -438,15 +442,22 @@ class Homing:
         self._signals_join(moved=True)
         self._solve_map()
         new = m.goals.get(m.stay)
-        if new is None or math.dist(new, m.goals[before]) <= self.config.arrive + max(self.config.rings, default=0.0):
+        if new is None or math.dist(new, m.goals[before]) <= self.reach:
             m.unmove()
             self._solve_map()
             return True
         self.goal = m.goals[m.stay]
-        var = min((v + d for (_, _, v, d) in self._signal), default=self.config.mapped ** 2) + 1.0
-        agree = min((v for (_, _, v, _) in self._signal), default=self.config.mapped ** 2) + 1.0
-        self.goal_variance, self._goal_agree = var, agree
+        self.goal_variance, self._goal_agree = self._signal_variances()
         return True
+
+    def _signal_variances(self) -> tuple[float, float]:
+        """This trial's signals' variance, with the drift's and without (for telling whether
+        two positions agree): the least of each, plus one; the spread ``mapped`` allows, when
+        the filter was never sure on the signal."""
+        unsure = self.config.mapped ** 2
+        var = min((v + d for (_, _, v, d) in self._signal), default=unsure) + 1.0
+        agree = min((v for (_, _, v, _) in self._signal), default=unsure) + 1.0
+        return var, agree
 
     # ---- moving
     def look_alikes(self, place: int | None, distances: Callable[[], np.ndarray]) -> list[int]:

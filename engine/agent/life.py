@@ -248,7 +248,7 @@ class Agent:
         h = self.homing
         if h is None or h.goal is None or not h.searched_in_vain or not h.began_known:
             return
-        reach = h.config.arrive + max(h.config.rings, default=0.0)
+        reach = h.reach
         for g in list(self.goals.goals):
             if self.goals.moved:  # the last scene counted concluded it
                 break
@@ -459,7 +459,7 @@ class Agent:
             sure = h is not None and h.filter_spread <= h.config.mapped
             if ev.goal is not None and h is not None and (sure or h.follows_map):
                 poses = self.goal_poses.setdefault(ev.goal, [])
-                poses.append((h.x, h.y, h.map_node if h.follows_map else -1, sure))
+                poses.append((h.x, h.y, h.map_node, sure))
                 del poses[:-h.config.localise.records]  # the latest, as the map keeps them
             self._reset_tracking()
         elif (target is not None and planned and not self.goal_places.get(target)
