@@ -218,14 +218,19 @@ class ArenaWorld(Clocked):
         return {a: (nominal[a].distance, nominal[a].turn) for a in self._actions}
 
     @property
-    def lens(self) -> tuple[int, float]:
-        """The camera's design: the image's width and the focal length, in pixels.
+    def lens(self) -> tuple[int, float, int, float, float, float]:
+        """The camera's design: the image's width and the focal length, in pixels; the
+        image's rows, how far the optical axis lies above the image's centre (pixels: the
+        tilt, made by a shift lens), the camera's height above the floor and how far ahead of
+        the robot's centre it is mounted (inches).
 
         Like ``motions``, what the robot is built with, not a percept: the agent
-        turns a column of the image into a bearing with it (engine/agent/corners.py).
-        A flip fault turns the camera without changing it.
+        turns a column of the image into a bearing with it, and predicts how much floor
+        a pose would show (engine/agent/corners.py). A flip fault turns the camera
+        without changing it.
         """
-        return self.spec.camera.width, self.spec.camera.focal
+        cam = self.spec.camera
+        return cam.width, cam.focal, cam.rows, cam.focal * math.tan(cam.pitch), cam.height, cam.mount
 
     def effect(self, action: str) -> str:
         """The motion an action name drives now (swaps change it)."""

@@ -47,14 +47,36 @@ Key = tuple[str, str]
 
 @dataclass(frozen=True)
 class Lens:
-    """The camera's design: image width and focal length, in pixels."""
+    """The camera's design: image width and focal length, in pixels; and, where the world
+    says so, the image's rows, how far (pixels) the optical axis lies above the image's
+    centre (a camera tilted down by a shift lens: focal times the tangent of the tilt), the
+    camera's height above the floor and how far ahead of the robot's centre it sits (inches).
+    With those the floor a view shows can be predicted from the walls (``floor_rows``); 0
+    rows: not known."""
 
     width: int
     focal: float
+    rows: int = 0
+    shift: float = 0.0
+    height: float = 0.0
+    mount: float = 0.0
 
     def bearing(self, column: float) -> float:
         """The bearing (radians, left of the heading positive) of a pixel column."""
         return -math.atan2(column + 0.5 - self.width / 2, self.focal)
+
+    @property
+    def sees_floor(self) -> bool:
+        return self.rows > 0 and self.height > 0
+
+    def floor_rows(self, column: np.ndarray, distance: np.ndarray) -> np.ndarray:
+        """How many rows of a column show the floor when the column's ray meets a wall
+        ``distance`` inches away (horizontally): the rows whose ray falls by the camera's
+        height before it gets there."""
+        u = column + 0.5 - self.width / 2
+        with np.errstate(divide="ignore"):
+            first = self.height * np.sqrt(self.focal ** 2 + u * u) / distance - self.shift + self.rows / 2 - 0.5
+        return np.clip(self.rows - (np.floor(first) + 1.0), 0.0, self.rows)
 
 
 def _blobs(scene: Scene, background: Iterable[str] = ()) -> list[tuple[float, float, str]]:
@@ -164,3 +186,75 @@ def likelihood(x: np.ndarray, y: np.ndarray, h: np.ndarray, seen: Mapping[Key, f
         g = g + 1e-3 * g.max() + 1e-12
         like = g if like is None else like * g
     return like
+
+
+def box(known: Mapping[Key, tuple[float, float]]) -> np.ndarray | None:
+    """The walls between the known corners, as segments ``(n, 4)``: x0, y0, x1, y1.
+
+    Facing a corner from inside, the colour on its right is the wall that runs on to the
+    next corner, the one that has that colour on its left. Of the closed rounds of three or
+    more corners so linked (a corner that is none, such as a sliver of another colour at a
+    wall's edge, adds a round of its own), the one that encloses the most area; None when
+    there is none (a wall never seen at both its ends)."""
+    import networkx as nx
+
+    g = nx.DiGraph()
+    g.add_nodes_from(known)
+    g.add_edges_from((a, b) for a in known for b in known if a != b and a[1] == b[0])
+    best, area = None, 0.0
+    for cycle in nx.simple_cycles(g, length_bound=8):
+        if len(cycle) < 3:
+            continue
+        pts = np.array([known[k] for k in cycle])
+        x, y = pts[:, 0], pts[:, 1]
+        a = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+        if a > area:
+            best, area = pts, a
+    if best is None:
+        return None
+    return np.hstack([best, np.roll(best, -1, axis=0)])
+
+
+#: the columns whose floor is predicted (every eighth, from the fourth)
+FLOOR_STEP = 8
+
+
+def floor_seen(scene: Scene, colour: str) -> float:
+    """The floor's share of a view's pixels that lie below the others: its blob's size (0
+    when the view shows no floor)."""
+    for p in scene.percepts:
+        if p.name == colour:
+            size = dict(p.attrs).get("size")
+            if isinstance(size, (int, float)):
+                return float(size)
+    return 0.0
+
+
+def floor_predicted(x: np.ndarray, y: np.ndarray, h: np.ndarray, walls: np.ndarray, lens: Lens) -> np.ndarray:
+    """The floor each pose (x, y, heading) would show, as mean rows per column: every eighth
+    column's ray is cast to the walls and the rows of floor below the wall it meets counted
+    (``Lens.floor_rows``; a ray that meets no wall sees floor up to the horizon)."""
+    cols = np.arange(FLOOR_STEP // 2, lens.width, FLOOR_STEP, dtype=np.float64)
+    ang = h[:, None] + np.array([lens.bearing(c) for c in cols])[None, :]  # (N, K)
+    dx, dy = np.cos(ang)[:, :, None], np.sin(ang)[:, :, None]
+    px, py = walls[:, 0][None, None, :], walls[:, 1][None, None, :]
+    ex, ey = (walls[:, 2] - walls[:, 0])[None, None, :], (walls[:, 3] - walls[:, 1])[None, None, :]
+    ox, oy = x + lens.mount * np.cos(h), y + lens.mount * np.sin(h)  # the camera, not the centre
+    wx, wy = px - ox[:, None, None], py - oy[:, None, None]
+    denom = dx * ey - dy * ex
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (wx * ey - wy * ex) / denom
+        s = (wx * dy - wy * dx) / denom
+    ok = (np.abs(denom) > 1e-12) & (t > 1e-9) & (s >= -0.02) & (s <= 1.02)
+    d = np.where(ok, t, np.inf).min(axis=2)  # (N, K)
+    return lens.floor_rows(cols[None, :], d).mean(axis=1)
+
+
+def floor_likelihood(x: np.ndarray, y: np.ndarray, h: np.ndarray, size: float, walls: np.ndarray,
+                     lens: Lens, sigma: float) -> np.ndarray:
+    """How well each guess explains how much floor the view shows (``size`` pixels): the mean
+    rows per column it predicts (``floor_predicted``) against the view's, by a normal density
+    of ``sigma`` rows floored at a thousandth of its best."""
+    e = (floor_predicted(x, y, h, walls, lens) - size / lens.width) / sigma
+    g = np.exp(-0.5 * e * e)
+    return g + 1e-3 * g.max() + 1e-12

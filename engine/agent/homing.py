@@ -149,6 +149,15 @@ class HomingConfig:
     estimates with the signal on decide, and they are drawn towards the remembered goal.
     With it, too, where each goal scene was met (for ``tried_by_homing``) is the map's
     solved pose of that moment once solved, not the filter's at the time.
+
+    ``floor_sigma`` (rows; 0: off) weighs the guesses of a trial begun lost (of every trial,
+    with ``floor_known``) by how much floor each would see, the walls being the lines
+    between the solved corners and the camera's design giving the rows of floor below a
+    wall so far away (``corners.floor_likelihood``): a bearing to a corner says in which
+    direction the robot is, the floor how far. The box is used only while it explains the
+    floor seen at the solved poses within ``floor_fit`` rows per column (median), and only at
+    a view that also shows a known corner (``floor_alone``: at every view; the floor alone
+    is one number for a pose's three, and sharp enough to leave a few guesses on a wrong one).
     """
 
     enabled: bool = True
@@ -183,6 +192,10 @@ class HomingConfig:
     corner_lost: float = 0.3
     corner_reach: float = 60.0
     map_moved: bool = True
+    floor_sigma: float = 0.5
+    floor_known: bool = False
+    floor_alone: bool = False
+    floor_fit: float = 6.0
     localise: LocaliseConfig = field(default_factory=LocaliseConfig)
     metric: SlamConfig = field(default_factory=SlamConfig)
 
@@ -256,6 +269,13 @@ class Homing:
     metric: Slam | None = None
     #: the nodes of this trial at which the signal came (they join the map at its end)
     _signal_nodes: list[int] = field(default_factory=list)
+    #: the walls of the solved corners, and the corners they are of
+    _box: np.ndarray | None = None
+    _box_key: tuple | None = None
+    #: the floor each view showed (pixels), by the metric map's node it was seen at
+    _floors: list[tuple[int, float]] = field(default_factory=list)
+    #: how well the solved box explains the floor seen (median rows per column off)
+    floor_fit: float = math.inf
 
     def __post_init__(self) -> None:
         self.view_map.keep = self.config.localise.records
@@ -271,24 +291,59 @@ class Homing:
         """The corners a view shows: recorded in the metric map and, in a trial begun lost
         (or in every trial, with ``corners_known``), weighing the guesses by the bearings the
         solved corners predict, after drawing the share ``fresh`` of them afresh where they
-        would see a known corner as the view does."""
+        would see a known corner as the view does; then, with ``floor_sigma`` (in a trial
+        begun lost, or in every trial with ``floor_known``), at a view that shows a known
+        corner (or any, with ``floor_alone``), weighing them by how much floor they would see
+        between them and the walls of the solved corners (``corners.box``)."""
         m, c = self.metric, self.config
         if m is None or self.lens is None or scene is None:
             return
         self.floor.count(scene)
-        seen = C.observe(scene, self.lens, self.floor.colour())
+        floor = self.floor.colour()
+        seen = C.observe(scene, self.lens, floor)
         m.see(seen)
-        if not m.corners or not seen or (self._began_known and not c.corners_known):
+        if self.lens.sees_floor and len(floor) == 1:
+            self._floors.append((m.node, C.floor_seen(scene, next(iter(floor)))))
+        if not m.corners:
             return
         f = self.filter
-        k = round(fresh * len(f.x))
-        if k:
-            guesses = C.draw(self.rng, seen, m.corners, k, c.corner_reach, math.radians(2.0))
-            if guesses is not None:
-                f.put(self.rng.choice(len(f.x), size=k, replace=False), *guesses)
-        like = C.likelihood(f.x, f.y, f.h, seen, m.corners, math.radians(c.corner_sigma))
-        if like is not None:
-            f.weigh(like)
+        corner = any(k in m.corners for k in seen)
+        if seen and (not self._began_known or c.corners_known):
+            k = round(fresh * len(f.x))
+            if k:
+                guesses = C.draw(self.rng, seen, m.corners, k, c.corner_reach, math.radians(2.0))
+                if guesses is not None:
+                    f.put(self.rng.choice(len(f.x), size=k, replace=False), *guesses)
+            like = C.likelihood(f.x, f.y, f.h, seen, m.corners, math.radians(c.corner_sigma))
+            if like is not None:
+                f.weigh(like)
+        if (c.floor_sigma > 0 and (not self._began_known or c.floor_known) and (corner or c.floor_alone)
+                and self.lens.sees_floor and len(floor) == 1):
+            walls = self._walls()
+            if walls is not None:
+                size = self._floors[-1][1]
+                f.weigh(C.floor_likelihood(f.x, f.y, f.h, size, walls, self.lens, c.floor_sigma))
+
+    def _walls(self) -> np.ndarray | None:
+        """The box's walls between the solved corners (``corners.box``), if they explain the
+        floor seen where the solution put the robot (a median error of at most
+        ``floor_fit`` rows per column over the latest 400 views solved; a corner solved far
+        off gives a box that does not), kept until the solution changes."""
+        m = self.metric
+        assert m is not None and self.lens is not None
+        key = (tuple(sorted(m.corners.items())), len(m.poses))
+        if self._box_key != key:
+            walls = C.box(m.corners)
+            self.floor_fit = math.inf
+            if walls is not None:
+                seen = np.array([r for r in self._floors if r[0] < len(m.poses)][-400:]).reshape(-1, 2)
+                if len(seen):
+                    p = m.poses[seen[:, 0].astype(int)]
+                    error = C.floor_predicted(p[:, 0], p[:, 1], p[:, 2], walls, self.lens) - seen[:, 1] / self.lens.width
+                    self.floor_fit = float(np.median(np.abs(error)))
+            self._box_key = key
+            self._box = walls if self.floor_fit <= self.config.floor_fit else None
+        return self._box
 
     def _solve_map(self) -> None:
         """Solve the metric map and put its solution in: the poses of the map of views, the

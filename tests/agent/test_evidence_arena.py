@@ -2,10 +2,10 @@
 
     python -m pytest -m slow tests/agent/test_evidence_arena.py
 
-The issue's E5 target, trials 5-9 within twice the oracle's actions, holds in 26
-of the runs of seeds 1-60 with this round's defaults (a median of 2.29 times the oracle;
+The issue's E5 target, trials 5-9 within twice the oracle's actions, holds in 44
+of the runs of seeds 1-60 with this round's defaults (a median of 1.42 times the oracle;
 docs/agent.md, "The arena", gives every figure): the target's test takes the first three
-seeds of those that meet it, 1, 7 and 9, as the issue's "seeds of your choice". The
+seeds of those that meet it, 1, 2 and 3, as the issue's "seeds of your choice". The
 others state the parts of the claim that hold more widely, so that a change that
 breaks them shows: trial 1 finds the platform by exploration alone, the agent records
 goal scenes there and plans (homes) towards the goal afterwards, it reaches the
@@ -44,11 +44,12 @@ def test_e5_in_the_arena_trial_1_explores_then_goal_scenes_are_tracked(seed):
     assert sum(t.actions for t in late) / len(late) < first.actions, run.actions
 
 
-@pytest.mark.parametrize("seed", [1, 7, 9])
+@pytest.mark.parametrize("seed", [1, 2, 3])
 def test_e5_target_trials_5_to_9_within_twice_the_oracle_on_the_seeds_chosen(seed):
     """The issue's E5 target on the first three seeds of 1-60 that meet it with this round's
-    defaults (25 of the 60 do; seeds 2-6 and 8 do not): trial 1 finds the platform by exploration, and trials 5-9 take at
-    most twice the oracle's actions, far below trial 1."""
+    defaults (44 of the 60 do; of seeds 1-10, 4, 5 and 6 do not): trial 1 finds the
+    platform by exploration, and trials 5-9 take at most twice the oracle's actions, far
+    below trial 1."""
     run = trials(None, seed)
     first, late = run.trials[0], run.trials[4:9]
     assert first.reached and run.planned_in(1) == 0, run.actions

@@ -7,6 +7,7 @@ poses than the bent guesses it was given."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -17,6 +18,7 @@ from engine.agent.homing import Homing, HomingConfig, StartMemory
 from engine.agent.slam import Slam
 from sbl_lang.terms import Percept, Scene
 from worlds import load_world
+from worlds.arena import ArenaWorld
 from worlds.spec import Pose
 
 #: the built-in arena's corners (48 inches square; red north, green east, blue south,
@@ -92,6 +94,138 @@ def test_a_guess_that_sees_the_corner_where_the_view_does_is_likelier():
     like = C.likelihood(x, y, h, {("red", "green"): 0.0}, {("red", "green"): (10.0, 0.0)}, math.radians(4))
     assert like is not None and like[0] > 10 * like[1] > 0 and like[0] > 10 * like[2] > 0
     assert C.likelihood(x, y, h, {("blue", "red"): 0.0}, {("red", "green"): (10.0, 0.0)}, 0.1) is None
+
+
+def test_the_box_is_the_round_of_corners_that_encloses_most():
+    walls = C.box(CORNERS)
+    assert walls is not None and len(walls) == 4
+    # each wall runs from a corner to the next one round the box, the square's four sides
+    sides = {frozenset({(a, b), (c, d)}) for a, b, c, d in walls.tolist()}
+    assert sides == {frozenset({(0.0, 0.0), (0.0, 48.0)}), frozenset({(0.0, 48.0), (48.0, 48.0)}),
+                     frozenset({(48.0, 48.0), (48.0, 0.0)}), frozenset({(48.0, 0.0), (0.0, 0.0)})}
+    # a sliver of cyan at the north wall's end gives two corners that are none: the round
+    # through them encloses less, so the box stays the square
+    sliver = {**CORNERS, ("red", "cyan"): (44.0, 48.0), ("cyan", "green"): (45.0, 48.0)}
+    assert C.box(sliver) is not None and len(C.box(sliver)) == 4
+    # a wall never seen at both ends: no closed round, no box
+    three = {k: v for k, v in CORNERS.items() if k != ("green", "blue")}
+    assert C.box(three) is None
+
+
+def _floor_rows_at(lens, walls, x, y, h):
+    return float(C.floor_predicted(np.array([x]), np.array([y]), np.array([h]), walls, lens)[0])
+
+
+@pytest.mark.parametrize("mount", [0.0, 2.0])
+def test_the_floor_a_pose_would_show_is_the_floor_the_arena_renders(mount):
+    """The camera of the built-in arena (worlds/camera.py) renders a pixel as floor when its
+    ray falls by the camera's height before it reaches the wall; predicted from the lens and
+    the box alone, the floor's mean rows per column are those of the view, within a row (with
+    the camera at the robot's centre, as built in, and mounted 2 inches ahead of it)."""
+    base = load_world(None)
+    spec = dataclasses.replace(base.spec, camera=dataclasses.replace(base.spec.camera, mount=mount))
+    w = ArenaWorld(spec)
+    w.reset(1)
+    lens = C.Lens(*w.lens)
+    assert lens.sees_floor
+    walls = C.box(CORNERS)
+    rng = np.random.default_rng(4)
+    errors = []
+    for _ in range(120):
+        x, y, h = rng.uniform(5, 43), rng.uniform(5, 43), rng.uniform(0, 360)
+        seen = C.floor_seen(w.set_pose(Pose((x, y, h))), "white") / lens.width
+        errors.append(abs(_floor_rows_at(lens, walls, x, y, math.radians(h)) - seen))
+    assert np.median(errors) < 0.3
+    assert np.percentile(errors, 95) < 1.0
+
+
+def test_the_pose_that_sees_as_much_floor_as_the_view_is_likelier():
+    """Facing the east wall from 10 inches, the floor reaches further up the image than from 30."""
+    lens = C.Lens(160, 138.6, 120, 9.8, 3.0)
+    walls = C.box(CORNERS)
+    near = _floor_rows_at(lens, walls, 38.0, 24.0, 0.0)
+    far = _floor_rows_at(lens, walls, 18.0, 24.0, 0.0)
+    assert near < far  # nearer the wall, less floor in view
+    x, y, h = np.array([38.0, 18.0, 37.0]), np.full(3, 24.0), np.zeros(3)
+    like = C.floor_likelihood(x, y, h, near * lens.width, walls, lens, 1.0)
+    assert like[0] > 10 * like[1] > 0
+    assert like[0] > like[2] > like[1]
+
+
+def _homing_that_saw(w, poses, corners, floor_sigma=1.0):
+    """Homing in the built-in arena's frame (the world's) with the given corners solved and
+    the views at ``poses`` seen there (their floor recorded at the solved nodes), then a
+    trial begun lost."""
+    h = Homing(w.motions, lambda a, b: False, np.random.default_rng(6), HomingConfig(floor_sigma=floor_sigma))
+    h.see_with(C.Lens(*w.lens))
+    h.starts.append(StartMemory(w.scene, (0.0, 0.0, 0.0)))  # a start other than the one to come
+    m = h.metric
+    m.begin(0, (0.0, 0.0, 0.0))
+    for i, pose in enumerate(poses):
+        if i:
+            m.move(0.0, 0.0, False, pose)
+        h._corners(w.set_pose(Pose(pose)), 0.0)  # counts the floor, records what it showed
+    m.corners = dict(corners)
+    m.poses = np.array([(x, y, math.radians(d)) for x, y, d in poses])
+    return h
+
+
+def _arena_poses(rng, n):
+    return [(rng.uniform(6, 42), rng.uniform(6, 42), rng.uniform(0, 360)) for _ in range(n)]
+
+
+def test_the_box_is_used_only_where_it_explains_the_floor_seen_at_the_solved_poses():
+    w = load_world(None)
+    w.reset(1)
+    poses = _arena_poses(np.random.default_rng(7), 60)
+    h = _homing_that_saw(w, poses, CORNERS)
+    assert h._walls() is not None and h.floor_fit < 1.0
+    # the north-east corner solved at the box's centre: walls where the views saw open floor
+    # (in seed 5 three of the four corners were solved 70 inches and more off)
+    wide = {**CORNERS, ("red", "green"): (24.0, 24.0)}
+    h = _homing_that_saw(w, poses, wide)
+    assert h._walls() is None and h.floor_fit > h.config.floor_fit
+
+
+def test_in_a_trial_begun_lost_the_floor_tells_how_far_the_wall_is():
+    """A robot at (10, 38) facing east sees the red-green corner (48, 48) at one bearing; the
+    bearing fixes the heading of a guess at any place, not the place. It then drives ahead
+    twice and turns left. With the floor weighing the guesses too, the filter is within a
+    few inches of the true pose; by the corners alone it is not yet."""
+    w = load_world(None)
+    w.reset(1)
+    poses = _arena_poses(np.random.default_rng(8), 40)
+    path = [("forward", (16.0, 38.0, 0.0)), ("forward", (22.0, 38.0, 0.0)), ("left", (22.0, 38.0, 30.0))]
+    errors = {}
+    for sigma in (0.0, 1.0):
+        h = _homing_that_saw(w, poses, CORNERS, floor_sigma=sigma)
+        h.begin_trial(w.set_pose(Pose((10.0, 38.0, 0.0))), None)  # a start never seen
+        assert not h.began_known
+        for action, pose in path:
+            h.moved_by(action, False, False, None, scene=w.set_pose(Pose(pose)))
+        x, y, _, _, _ = h.filter.estimate()
+        errors[sigma] = math.dist((x, y), path[-1][1][:2])
+    assert errors[1.0] < 3.0 < errors[0.0]
+
+
+def test_a_view_without_a_known_corner_leaves_the_guesses_to_the_rest_unless_floor_alone():
+    """The floor is one number for a pose's three: alone it would leave a few guesses on a
+    curve of wrong poses, so it weighs them only with a known corner in view (after a flipped
+    camera, say, every corner seen has its colours the other way round)."""
+    w = load_world(None)
+    w.reset(1)
+    poses = _arena_poses(np.random.default_rng(9), 40)
+    scene = w.set_pose(Pose((24.0, 10.0, 270.0)))  # facing the south wall: blue alone, no corner
+    changed = {}
+    for alone in (False, True):
+        h = _homing_that_saw(w, poses, CORNERS)
+        h.config.floor_alone = alone
+        h.begin_trial(w.set_pose(Pose((10.0, 38.0, 0.0))), None)
+        f = h.filter
+        before = np.concatenate([f.x, f.y, f.h, f.w])
+        h._corners(scene, 0.0)
+        changed[alone] = not np.array_equal(before, np.concatenate([f.x, f.y, f.h, f.w]))
+    assert changed == {False: False, True: True}
 
 
 def _drive(rng, slam, true_start, n, start=0, bend=0.0, offset=(0.0, 0.0, 0.0), goal=None):
