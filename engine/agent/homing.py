@@ -139,7 +139,7 @@ class HomingConfig:
     inches from it; ``corners_known`` weighs the trials from a known start so too.
     docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
     to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
-    in 60 runs instead of 26; and E6 worse: the new place found sooner than trial 1 after
+    in 60 runs instead of 26 (with ``floor_sigma``: 1.42 and 111); and E6 worse: the new place found sooner than trial 1 after
     55 of 96 moves instead of 68, until ``map_moved`` (69 of 96).
 
     ``map_moved`` (on) lets the map decide, in a trial whose homing missed the goal,
@@ -158,6 +158,9 @@ class HomingConfig:
     floor seen at the solved poses within ``floor_fit`` rows per column (median), and only at
     a view that also shows a known corner (``floor_alone``: at every view; the floor alone
     is one number for a pose's three, and sharp enough to leave a few guesses on a wrong one).
+    docs/agent.md has what it does: E5's trials 5-9 from a median of 2.25 times the oracle
+    to 1.42 over seeds 1-150 (the paired geometric mean 0.70), at twice the oracle or below
+    in 111 runs instead of 62; E6 unchanged (no trial there begins lost).
     """
 
     enabled: bool = True
