@@ -139,8 +139,9 @@ class HomingConfig:
     inches from it; ``corners_known`` weighs the trials from a known start so too.
     docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
     to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
-    in 60 runs instead of 26 (with ``floor_sigma``: 1.42 and 111); and E6 worse: the new place found sooner than trial 1 after
-    55 of 96 moves instead of 68, until ``map_moved`` (69 of 96).
+    in 60 runs instead of 26 (with ``floor_sigma``: 1.42 and 111); and E6 worse: the new
+    place found sooner than trial 1 after 55 of 96 moves instead of 68, until ``map_moved``
+    (69 of 96).
 
     ``map_moved`` (on) lets the map decide, in a trial whose homing missed the goal,
     whether the platform moved: the trial's signals join it as a new stay of the
@@ -278,7 +279,7 @@ class Homing:
     #: the floor each view showed (pixels), by the metric map's node it was seen at
     _floors: list[tuple[int, float]] = field(default_factory=list)
     #: how well the solved box explains the floor seen (median rows per column off)
-    floor_fit: float = math.inf
+    box_fit: float = math.inf
 
     def __post_init__(self) -> None:
         self.view_map.keep = self.config.localise.records
@@ -337,15 +338,15 @@ class Homing:
         key = (tuple(sorted(m.corners.items())), len(m.poses))
         if self._box_key != key:
             walls = C.box(m.corners)
-            self.floor_fit = math.inf
+            self.box_fit = math.inf
             if walls is not None:
                 seen = np.array([r for r in self._floors if r[0] < len(m.poses)][-400:]).reshape(-1, 2)
                 if len(seen):
                     p = m.poses[seen[:, 0].astype(int)]
                     error = C.floor_predicted(p[:, 0], p[:, 1], p[:, 2], walls, self.lens) - seen[:, 1] / self.lens.width
-                    self.floor_fit = float(np.median(np.abs(error)))
+                    self.box_fit = float(np.median(np.abs(error)))
             self._box_key = key
-            self._box = walls if self.floor_fit <= self.config.floor_fit else None
+            self._box = walls if self.box_fit <= self.config.floor_fit else None
         return self._box
 
     def _solve_map(self) -> None:

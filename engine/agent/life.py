@@ -186,7 +186,7 @@ class Agent:
                        if motions is not None and self.config.homing.enabled else None)
         lens = getattr(world, "lens", None)
         if self.homing is not None and lens is not None:
-            self.homing.see_with(Lens(int(lens[0]), *(float(v) for v in lens[1:])))
+            self.homing.see_with(Lens(*lens))
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:

@@ -179,12 +179,12 @@ def test_the_box_is_used_only_where_it_explains_the_floor_seen_at_the_solved_pos
     w.reset(1)
     poses = _arena_poses(np.random.default_rng(7), 60)
     h = _homing_that_saw(w, poses, CORNERS)
-    assert h._walls() is not None and h.floor_fit < 1.0
+    assert h._walls() is not None and h.box_fit < 1.0
     # the north-east corner solved at the box's centre: walls where the views saw open floor
     # (in seed 5 three of the four corners were solved 70 inches and more off)
     wide = {**CORNERS, ("red", "green"): (24.0, 24.0)}
     h = _homing_that_saw(w, poses, wide)
-    assert h._walls() is None and h.floor_fit > h.config.floor_fit
+    assert h._walls() is None and h.box_fit > h.config.floor_fit
 
 
 def test_in_a_trial_begun_lost_the_floor_tells_how_far_the_wall_is():
