@@ -306,8 +306,9 @@ class Homing:
         floor = self.floor.colour()
         seen = C.observe(scene, self.lens, floor)
         m.see(seen)
-        if self.lens.sees_floor and len(floor) == 1:
-            self._floors.append((m.node, C.floor_seen(scene, next(iter(floor)))))
+        size = C.floor_seen(scene, next(iter(floor))) if self.lens.sees_floor and len(floor) == 1 else None
+        if size is not None:
+            self._floors.append((m.node, size))
         if not m.corners:
             return
         f = self.filter
@@ -321,11 +322,10 @@ class Homing:
             like = C.likelihood(f.x, f.y, f.h, seen, m.corners, math.radians(c.corner_sigma))
             if like is not None:
                 f.weigh(like)
-        if (c.floor_sigma > 0 and (not self._began_known or c.floor_known) and (corner or c.floor_alone)
-                and self.lens.sees_floor and len(floor) == 1):
+        if (size is not None and c.floor_sigma > 0 and (not self._began_known or c.floor_known)
+                and (corner or c.floor_alone)):
             walls = self._walls()
             if walls is not None:
-                size = self._floors[-1][1]
                 f.weigh(C.floor_likelihood(f.x, f.y, f.h, size, walls, self.lens, c.floor_sigma))
 
     def _walls(self) -> np.ndarray | None:
