@@ -1,6 +1,6 @@
 """Where the platform is when homing arrives without the goal signal (not a speed benchmark).
 
-Homing (engine/agent/homing.py) steers to the point where it remembers the signal
+Homing (engine/given/homing.py) steers to the point where it remembers the signal
 came (or to the end of a start's vector), and when it gets there without the
 signal it goes round rings about that point (4 and 8 inches). This script runs E5
 and, for measuring only, keeps the world's true pose and the platform's true
@@ -36,7 +36,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import diagnostic_parser, in_frame, load_moving_world_or_exit
 from engine import Learner
-from engine.agent import Agent, AgentConfig
+from engine.agent import Witness
+from engine.given import OdometryAgent, OdometryConfig
 from engine.agent.life import learner_config_for
 
 #: the directions of the platform from the robot's heading, by eighths of a turn
@@ -110,7 +111,7 @@ def measure(path: str | None, seed: int, trials: int) -> tuple[list[Arrival], in
         elif kind == "trial-end" and state["this"] is not None:
             state["this"].found = event["reached"] and not state["this"].missed
 
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed), log=log)
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=seed), log=log, witness=Witness(world))
     agent.run_trials(trials)
     return out, len(state["homed"]), goal_errors
 

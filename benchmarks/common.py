@@ -14,7 +14,7 @@ import statistics
 import sys
 from typing import Any
 
-from engine.agent.homing import check_settings, setting_from_text
+from engine.given.homing import check_settings, setting_from_text
 from sbl_lang.errors import SblError
 from worlds import load_world
 
@@ -87,9 +87,17 @@ def geometric_mean_t(logs: list[float]) -> tuple[float, float]:
     return math.exp(m), t
 
 
+#: the keys of a variant that are not homing settings: ``given`` (null: the SBL agent, given
+#: nothing; "odometry": the extension of engine/given/) and ``places`` (false: the rules
+#: planner alone, without the place graph)
+AGENT_KEYS = ("given", "places")
+
+
 def variants(text: str) -> dict[str, dict]:
-    """Variants from JSON: an object of names, each an object of HomingConfig fields, each value
-    checked as ``sbl run --homing`` checks it (engine.agent.homing.setting_from_text)."""
+    """Variants from JSON: an object of names, each an object of settings: ``given`` and
+    ``places`` (AGENT_KEYS) and HomingConfig fields, each of these checked as ``sbl run --homing``
+    checks it (engine.given.homing.setting_from_text); homing settings need ``"given": "odometry"``
+    (or ``--given odometry``)."""
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
@@ -99,8 +107,16 @@ def variants(text: str) -> dict[str, dict]:
     out = {}
     for name, settings in data.items():
         try:
-            out[name] = {key: setting_from_text(key, _as_text(value)) for key, value in settings.items()}
-            check_settings(out[name])
+            given = settings.get("given")
+            if given not in (None, "odometry"):
+                raise ValueError(f"given must be null or \"odometry\", not {given!r}")
+            places = settings.get("places", True)
+            if not isinstance(places, bool):
+                raise ValueError(f"places must be true or false, not {places!r}")
+            homing = {key: setting_from_text(key, _as_text(value))
+                      for key, value in settings.items() if key not in AGENT_KEYS}
+            check_settings(homing)
+            out[name] = {**{k: settings[k] for k in AGENT_KEYS if k in settings}, **homing}
         except ValueError as e:
             raise argparse.ArgumentTypeError(f"variant '{name}': {e}")
     return out

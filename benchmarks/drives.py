@@ -1,6 +1,6 @@
 """How far the robot's drives really go, by how much the view changed (not a speed benchmark).
 
-Homing (engine/agent/homing.py) moves its pose guesses by the motion each action
+Homing (engine/given/homing.py) moves its pose guesses by the motion each action
 commands, and counts a drive as blocked by a wall, moving nothing, when the view
 did not change (a scene distance under ``HomingConfig.blocked``). This script runs
 the agent through the first trials of E5 and, for measuring only, keeps the
@@ -30,7 +30,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import diagnostic_parser, load_moving_world_or_exit
 from engine import Learner
-from engine.agent import Agent, AgentConfig
+from engine.agent import Witness
+from engine.given import OdometryAgent, OdometryConfig
 from engine.agent.life import learner_config_for
 
 #: upper edges of the scene-distance bands (the last is open)
@@ -61,7 +62,7 @@ def measure(path: str | None, seed: int, trials: int) -> list[tuple[str, float, 
                 out.append((event["action"], ahead, float(d), along))
             state["pose"], state["scene"] = after, world.scene
 
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed), log=log)
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=seed), log=log, witness=Witness(world))
     agent.run_trials(trials)
     return out
 

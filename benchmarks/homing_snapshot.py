@@ -50,7 +50,8 @@ from benchmarks.common import (
     variants,
 )
 from engine import Learner
-from engine.agent import Agent, AgentConfig
+from engine.agent import Witness
+from engine.given import OdometryAgent, OdometryConfig
 from engine.agent.life import learner_config_for
 
 PHASES = ("lost", "approach", "rings", "after a miss", "rest")
@@ -59,7 +60,7 @@ PHASES = ("lost", "approach", "rings", "after a miss", "rest")
 def learned(world_file: str | None, seed: int, learn: int) -> Agent:
     """The agent after ``learn`` trials with the default settings."""
     world = load_moving_world_or_exit(world_file, "homing_snapshot", "the agent does not home")
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=seed))
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=seed), witness=Witness(world))
     agent.run_trials(learn)
     return agent
 

@@ -1,6 +1,6 @@
 """How far the agent's own map of views is from the truth (not a speed benchmark).
 
-Homing (engine/agent/homing.py) localises the robot in a map the agent builds
+Homing (engine/given/homing.py) localises the robot in a map the agent builds
 from its own pose estimates: for each place, the poses where it was seen. This
 script runs the agent through the first trials of E5 and, for measuring only,
 keeps the world's true pose after every action (the agent never reads it). At
@@ -27,7 +27,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import in_frame, load_moving_world_or_exit
 from engine import Learner
-from engine.agent import Agent, AgentConfig
+from engine.agent import Witness
+from engine.given import OdometryAgent, OdometryConfig
 from engine.agent.life import learner_config_for
 
 BLOCK = 100  # actions per line of the table
@@ -62,7 +63,7 @@ def main(argv: list[str] | None = None) -> None:
         elif event["kind"] == "action":  # logged after the action, before the map takes the view
             truth[h.steps + 1] = in_frame(world.pose, origin)
 
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=args.seed), log=log)
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=args.seed), log=log, witness=Witness(world))
     agent.start()
     origin = world.pose
     actions = []

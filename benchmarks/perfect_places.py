@@ -8,7 +8,7 @@ rest of the planning, this script runs the same agent, seeds and protocol as
 That is cheating, on purpose and for measuring only: nothing in the library
 does it. It prints the actions per trial and trials 5-9 over the oracle, next
 to the same run with the agent's own places. Both run without homing
-(engine/agent/homing.py), which would localise on these places too: the
+(engine/given/homing.py), which would localise on these places too: the
 diagnostic measures the place layer.
 
     python benchmarks/perfect_places.py [--seeds 1,2,3,4] [--cell 4] [--heading 30] [--values likely]
@@ -27,8 +27,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from engine import Learner
-from engine.agent import Agent, AgentConfig
-from engine.agent.homing import HomingConfig
+from engine.agent import Witness
+from engine.given import OdometryAgent, OdometryConfig
+from engine.given.homing import HomingConfig
 from engine.agent.life import learner_config_for
 from engine.agent.places import PlaceGraph
 from engine.agent.planner import PlanConfig
@@ -104,8 +105,8 @@ class PosePlaces(PlaceGraph):
 def run(seed: int, cell: float | None, heading: float, values: str = "likely") -> list:
     world = load_world(None)
     # the place layer alone, as before homing existed: homing would localise on these places too
-    config = AgentConfig(seed=seed, plan=PlanConfig(place_values=values), homing=HomingConfig(enabled=False))
-    agent = Agent(world, Learner(learner_config_for(world)), config)
+    config = OdometryConfig(seed=seed, plan=PlanConfig(place_values=values), homing=HomingConfig(enabled=False))
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), config, witness=Witness(world))
     if cell is not None:
         agent.planner.places = PosePlaces(
             world, cell, heading, features=agent.planner.features, values=values

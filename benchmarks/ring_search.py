@@ -1,6 +1,6 @@
 """How soon the search round the remembered goal finds the platform, in free space (not a speed benchmark).
 
-Homing (engine/agent/homing.py) drives to where the goal signal came and, when the
+Homing (engine/given/homing.py) drives to where the goal signal came and, when the
 signal is not there, searches rings of points round it. Where homing arrives the
 platform's centre is a median 11.6 inches away in any direction (quartiles 7.9 and
 15.3: ``benchmarks/arrivals.py``, seeds 1-20 of E5), so the order of the points and
@@ -35,7 +35,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import variants as parse_variants
-from engine.agent.homing import Homing, HomingConfig
+from engine.given.homing import Homing, HomingConfig
 from sbl_lang.terms import Percept, Scene
 from worlds.physics import motions
 from worlds.platform import covers

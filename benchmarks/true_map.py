@@ -1,6 +1,6 @@
 """What a map without error would buy homing (a diagnostic, not a speed benchmark).
 
-Homing (engine/agent/homing.py) localises the robot in a map of views that the
+Homing (engine/given/homing.py) localises the robot in a map of views that the
 agent builds from its own pose estimates, and those estimates drift, so the map
 is wrong by inches (benchmarks/map_error.py measures by how much). This script
 asks how much of what is left comes from that: it runs the same trials twice
@@ -38,9 +38,10 @@ from benchmarks.common import (
     load_world_or_exit,
 )
 from engine import Learner
-from engine.agent import Agent, AgentConfig
+from engine.agent import Witness
+from engine.given import OdometryAgent, OdometryConfig
 from engine.agent.life import learner_config_for
-from engine.agent.localise import ViewMap
+from engine.given.localise import ViewMap
 
 
 class TrueViewMap(ViewMap):
@@ -80,10 +81,10 @@ def run(world_file: str | None, seed: int, trials: int, true_map: bool, similar:
             errors.setdefault(event["trial"], []).append(math.dist((h.x, h.y), last[0][:2]))
             last[0] = truth()
 
-    config = AgentConfig(seed=seed)
+    config = OdometryConfig(seed=seed)
     if similar is not None:
         config.homing = replace(config.homing, similar=similar)
-    agent = Agent(world, Learner(learner_config_for(world)), config, log=log)
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), config, log=log, witness=Witness(world))
     if true_map:
         assert agent.homing is not None
         agent.homing.view_map = TrueViewMap(truth, agent.homing.view_map.keep)

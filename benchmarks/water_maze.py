@@ -1,8 +1,10 @@
 """Whole water-maze runs over many seeds: the figures docs/agent.md reports for E5 and E6.
 
-Each run is what `sbl run WORLD --trials 9 --seed S` does (the agent with its
-default settings, or with the homing settings of a variant), one process per run,
-``--jobs`` at a time. Per variant it prints:
+Each run is what `sbl run WORLD --trials 9 --seed S` does: the SBL agent, given
+nothing (SPEC 3.1), or with ``--given odometry`` (or a variant's ``"given":
+"odometry"``) the extension given an efference copy and the camera's geometry,
+with the homing settings of a variant; ``"places": false`` runs the rules planner
+alone. One process per run, ``--jobs`` at a time. Per variant it prints:
 
 - the late trials (``--late``, default 5-9) over the oracle, per run: the sum of
   their actions over the sum of the oracle's, the measure of issue #5's E5 target
@@ -57,10 +59,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tqdm import tqdm
 
-from benchmarks.common import geometric_mean_t, load_world_or_exit, seed_list, variants
-from engine.agent import Agent, AgentConfig
-from engine.agent.homing import HomingConfig
+from benchmarks.common import AGENT_KEYS, geometric_mean_t, load_world_or_exit, seed_list, variants
+from engine.agent import AgentConfig, PlanConfig, Witness
 from engine.agent.life import STREAMS
+from engine.given import given_agent
+from engine.given.homing import HomingConfig
 from sbl_lang.files import write_atomic, write_bytes_atomic
 from worlds import load_world
 
@@ -78,8 +81,14 @@ def run_one(world: str | None, seed: int, settings: dict, trials: int, streams: 
             c = counts.setdefault(int(e.get("trial") or 0), {})
             c[e["kind"]] = c.get(e["kind"], 0) + 1
 
-    homing = HomingConfig(**settings)
-    agent = Agent(w, config=AgentConfig(seed=seed, homing=homing, streams=streams), log=log)
+    given = settings.get("given")
+    homing = {k: v for k, v in settings.items() if k not in AGENT_KEYS}
+    if homing and given is None:
+        raise ValueError("homing settings need given odometry")
+    config = AgentConfig(seed=seed, streams=streams,
+                         plan=PlanConfig(use_places=settings.get("places", True)))
+    agent = given_agent(given, w, config=config, log=log, witness=Witness(w),
+                        homing=HomingConfig(**homing) if given else None)
     rows = agent.run_trials(trials)
     return {
         "seed": seed,
@@ -304,6 +313,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--variants", type=variants, default={"default": {}},
                     help='homing settings, as JSON: {"name": {"field": value, ...}, ...}; the first is '
                          "the baseline (default: the default settings alone)")
+    ap.add_argument("--given", choices=("odometry",),
+                    help="beyond the paper: every variant without a \"given\" of its own runs the "
+                         "agent given an efference copy and the camera's geometry (engine/given/); "
+                         "default: the SBL agent, given nothing")
     ap.add_argument("--streams", choices=STREAMS, default="one",
                     help="the agent's random draws: one generator (the default, as sbl run), or split "
                          "into one for choosing actions and one for the particle filter, so that "
@@ -332,6 +345,11 @@ def main(argv: list[str] | None = None) -> None:
         # started in the background by a script, which ignores Ctrl-C for its children: a
         # SIGINT sent on purpose still stops the runs and keeps the finished ones
         signal.signal(signal.SIGINT, signal.default_int_handler)
+    if args.given:
+        args.variants = {name: {"given": args.given, **v} for name, v in args.variants.items()}
+    for name, v in args.variants.items():
+        if v.get("given") is None and any(k not in AGENT_KEYS for k in v):
+            ap.error(f"variant '{name}': homing settings need \"given\": \"odometry\" (or --given odometry)")
     jobs = [(name, seed, args.world, args.variants[name], args.trials, args.streams)
             for name in args.variants for seed in args.seeds]
     runs: dict[str, dict[int, dict]] = {name: {} for name in args.variants}

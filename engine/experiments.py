@@ -127,6 +127,7 @@ class RunResult:
 
 def run(
     agent: Agent,
+    world: Any,
     *,
     steps: int | None = None,
     trials: int | None = None,
@@ -145,7 +146,7 @@ def run(
             if stop_asked():
                 raise KeyboardInterrupt  # here, between cycles, where nothing swallows it
 
-        return _run(agent, steps, trials, out, save, log, step, on_trial)
+        return _run(agent, world, steps, trials, out, save, log, step, on_trial)
 
 
 @contextmanager
@@ -176,6 +177,7 @@ def stop_on_ctrl_c() -> Iterator[Callable[[], bool]]:
 
 def _run(
     agent: Agent,
+    world: Any,
     steps: int | None,
     trials: int | None,
     out: Path | None,
@@ -185,7 +187,6 @@ def _run(
     on_trial: Callable[[TrialRecord], None] | None,
 ) -> RunResult:
     files: list[Path] = []
-    world = agent.world
     overhead = "overhead" in getattr(world, "render_modes", ())
     interrupted = False
 

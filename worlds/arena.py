@@ -91,6 +91,12 @@ class ArenaWorld(Clocked):
     # ---- the World protocol
 
     @property
+    def sensor_metadata(self) -> dict[str, object]:
+        """Declared sensor metadata (no geometry, no optics): the camera image's size in
+        pixels, and that percepts are noisy measurements."""
+        return {"image": self.spec.camera.resolution, "measured": True}
+
+    @property
     def goal(self) -> bool:
         x, y = self.physics.position
         return covers(x, y, self.spec.robot.radius, self._platform)
@@ -226,7 +232,7 @@ class ArenaWorld(Clocked):
 
         Like ``motions``, what the robot is built with, not a percept: the agent
         turns a column of the image into a bearing with it, and predicts how much floor
-        a pose would show (engine/agent/corners.py). A flip fault turns the camera
+        a pose would show (engine/given/corners.py). A flip fault turns the camera
         without changing it.
         """
         cam = self.spec.camera

@@ -25,7 +25,11 @@ class World(Protocol):
     its events, the robot back at the start). ``applied`` holds the events the
     last of these three applied. ``goal`` is the goal signal, never a percept.
     ``oracle`` is the fewest nominal actions to the goal (None: unreachable or
-    no goal). An action the world does not offer now raises ValueError; a bad
+    no goal). ``sensor_metadata`` (optional) is declared sensor metadata, the only thing
+    beyond actions, scenes, the goal signal and the clock that an SBL agent may
+    read (SPEC §3.1; engine/agent/body.py): ``image``, the (width, height) that
+    locations refer to, and ``measured``, whether percepts are noisy
+    measurements. An action the world does not offer now raises ValueError; a bad
     event raises :class:`worlds.events.EventError` (a ValueError).
     """
 
@@ -54,6 +58,9 @@ class World(Protocol):
     def applied(self) -> tuple[Event, ...]: ...
 
     def apply(self, event: Event) -> None: ...
+
+    @property
+    def sensor_metadata(self) -> dict[str, object]: ...
 
     def oracle(self) -> int | None: ...
 

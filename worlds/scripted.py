@@ -92,6 +92,12 @@ class ScriptedWorld(Clocked):
     # ---- the World protocol
 
     @property
+    def sensor_metadata(self) -> dict[str, object]:
+        """Declared sensor metadata: the image size that locations refer to; percepts are
+        symbols, exact."""
+        return {"image": self.spec.image, "measured": False}
+
+    @property
     def goal(self) -> bool:
         return self._state in self._goals
 

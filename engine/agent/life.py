@@ -8,11 +8,20 @@ without the goal signal, conclude the goal moved when every scene was tried
 in vain, and take 10 random actions after each success to gather and
 reinforce goal scenes.
 
-The agent knows the world only through the :class:`worlds.World` protocol
-(structurally; it imports no world) and the learner only through its public
-methods. All its randomness comes from one generator seeded from the run's
-seed (or, by ``AgentConfig.streams``, two spawned from it), so a run is
-repeatable bit for bit (M14).
+The agent is given only what SPEC §3.1 allows, through its :class:`~.body.Body`:
+the action names, the scene after each action, the goal signal, the trial
+boundaries and the declared sensor metadata, besides what a user writes
+(advice, goals, sequences). It knows the learner only through its public
+methods. Its records (the trial's start, the oracle) come from a
+:class:`~.body.Witness` the harness may give it, passed on unread. All its
+randomness comes from one generator seeded from the run's seed (or, by
+``AgentConfig.streams``, two spawned from it), so a run is repeatable bit for
+bit (M14).
+
+An agent given more than this (an efference copy, a camera model) is an
+extension in engine/given/, built on the hooks ``_given_choice``,
+``_trial_begun``, ``_acted``, ``_goal_moved`` and ``_trial_ended``, which do
+nothing here.
 """
 
 from __future__ import annotations
@@ -28,12 +37,10 @@ import numpy as np
 from sbl_lang.terms import Goal, Scene
 
 from ..learner import Learner, LearnerConfig
-from .corners import Lens
+from .body import Body, Witness, describe_goal
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity
-from .homing import Homing, HomingConfig
 from .planner import PlanConfig, Planner
-from .sweep import Sweep
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations, IR readings
 ARENA_TOLERANCES = {"size": 400, "x": 4, "y": 4, "value": 6}
@@ -42,10 +49,11 @@ AGENT_MAX_CAUSES = 1
 
 
 def learner_config_for(world: Any) -> LearnerConfig:
-    """The learner an agent starts with in a world: the arena's tolerances for a camera world,
-    exact comparisons for a scripted one; one pair per surprise (docs/agent.md)."""
-    camera = "camera" in getattr(world, "render_modes", ())
-    tol = dict(ARENA_TOLERANCES) if camera else {"size": 0, "x": 0, "y": 0, "value": 0}
+    """The learner an agent starts with in a world (or body): the arena's tolerances where the
+    sensors declare measured percepts, exact comparisons for symbolic ones; one pair per
+    surprise (docs/agent.md)."""
+    body = world if isinstance(world, Body) else Body(world)
+    tol = dict(ARENA_TOLERANCES) if body.measured else {"size": 0, "x": 0, "y": 0, "value": 0}
     return LearnerConfig(tolerances=tol, max_causes=AGENT_MAX_CAUSES)
 
 
@@ -63,17 +71,16 @@ class AgentConfig:
     counts as tried; ``patience`` is how many planned actions in a row may
     fail to bring the tracked scene closer before the agent calls it an
     oscillation and breaks it with ``burst`` exploratory actions;
-    ``homing`` heads for where the goal signal came, localised by a particle
-    filter over the motions commanded and the agent's map of views, in a world
-    that offers its actions' nominal motions (engine/agent/homing.py).
+    ``forget_moved``: once the goal is concluded moved, the goal scenes listed then
+    are not tracked again until one is met on the goal (engine/agent/goals.py).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
-    (numpy's ``SeedSequence.spawn``), one for choosing actions and one for the
-    particle filter, so that two settings of the filter compared on the same seed
-    choose the same actions until their filters first steer differently (a run is
-    chaotic, and one shared generator makes the first trial differ as well, though
-    nothing homes in it). Either is repeatable; they are different runs of a seed.
+    (numpy's ``SeedSequence.spawn``), one for choosing actions and one for an
+    extension's own sampling (the given-odometry agent's particle filter), so that
+    two settings of the extension compared on the same seed choose the same actions
+    until they first steer differently. Either is repeatable; they are different
+    runs of a seed.
     """
 
     seed: int = 0
@@ -84,24 +91,12 @@ class AgentConfig:
     burst: int = 1
     plan: PlanConfig = field(default_factory=PlanConfig)
     similarity: Similarity = field(default_factory=Similarity)
-    homing: HomingConfig = field(default_factory=HomingConfig)
+    forget_moved: bool = True
     streams: str = "one"
 
     def __post_init__(self) -> None:
         if self.streams not in STREAMS:
             raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
-
-
-def describe_goal(world: Any) -> str:
-    """Where the hidden goal is, for trials.csv: the platform's centre and size, or the goal states."""
-    platform = getattr(world, "platform", None)
-    if platform is not None and hasattr(platform, "centre"):
-        (cx, cy), (w, h) = platform.centre, platform.size
-        return f"({cx:g}, {cy:g}) {w:g}x{h:g}"
-    states = getattr(world, "goal_states", None)
-    if states:
-        return " ".join(states)
-    return ""
 
 
 @dataclass
@@ -133,31 +128,42 @@ class StepRecord:
 
 
 class Agent:
-    """An SBL agent: a learner, a world, the goal list, a planner and an explorer.
+    """An SBL agent: a learner, a body, the goal list, a planner and an explorer.
 
-    ``log`` receives one dict per event (engine events, goal events, world
-    events, actions, trials), each with its ``step`` and ``trial``.
+    ``body`` is a :class:`~.body.Body`, or a world, which is then wrapped in one
+    (so that the agent reads nothing else of it). ``log`` receives one dict per
+    event (engine events, goal events, world events, actions, trials), each with
+    its ``step`` and ``trial``. ``witness`` (the harness's, optional) fills the
+    trial records' start, goal place and oracle and logs the world's events.
     """
 
     def __init__(
         self,
-        world: Any,
+        body: Any,
         learner: Learner | None = None,
         config: AgentConfig | None = None,
         log: Callable[[dict], None] | None = None,
+        witness: Witness | None = None,
     ) -> None:
-        self.world = world
+        self.body = body if isinstance(body, Body) else Body(body)
+        self.witness = witness
         self.config = config or AgentConfig()
-        self.learner = learner or Learner(learner_config_for(world))
+        image = self.body.image
+        if image is not None and (self.config.plan.width, self.config.plan.height) != image:
+            from dataclasses import replace
+
+            self.config = replace(self.config, plan=replace(self.config.plan, width=image[0], height=image[1]))
+        self.learner = learner or Learner(learner_config_for(self.body))
         if self.config.streams == "split":
-            acting, filtering = np.random.SeedSequence(self.config.seed).spawn(2)
+            acting, spare = np.random.SeedSequence(self.config.seed).spawn(2)
             self.rng = np.random.default_rng(acting)
-            filter_rng = np.random.default_rng(filtering)
+            #: the generator an extension samples with (the given-odometry agent's filter)
+            self.spare_rng = np.random.default_rng(spare)
         else:
-            self.rng = filter_rng = np.random.default_rng(self.config.seed)
+            self.rng = self.spare_rng = np.random.default_rng(self.config.seed)
         self.explorer = Explorer(self.rng)
         self.goals = GoalList(self.learner.model.goals, self.config.similarity, self._relevant_anywhere,
-                              forget_moved=self.config.homing.forget_moved)
+                              forget_moved=self.config.forget_moved)
         self.planner = Planner(self.learner, self.config.plan, self._advice_cost, self._relevant_anywhere)
         self._log = log or (lambda record: None)
         self.scene: Scene | None = None
@@ -170,23 +176,12 @@ class Agent:
         self._burst = 0
         #: the places where each goal scene was met with the goal signal on
         self.goal_places: dict[str, set[int]] = {}
-        #: where, in the homing frame, each goal scene was met with the goal signal on: the
-        #: filter's x and y, the metric map's node (-1: none) and whether the filter was sure
-        self.goal_poses: dict[str, list[tuple[float, float, int, bool]]] = {}
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
-        #: the sweep after the goal was concluded moved (HomingConfig.sweep), this trial
-        self._sweep: Sweep | None = None
-        self._place: int | None = None
-        #: how the last action was chosen: home, places, rules, sweep, search, explore or given
+        #: how the last action was chosen: places, rules, search, explore or given (an
+        #: extension adds its own: home, sweep)
         self.via = "explore"
-        motions = getattr(world, "motions", None)
-        #: path integration, in a world that says what its actions command (None: not offered)
-        self.homing = (Homing(motions, self.goals.similar, filter_rng, self.config.homing)
-                       if motions is not None and self.config.homing.enabled else None)
-        lens = getattr(world, "lens", None)
-        if self.homing is not None and lens is not None:
-            self.homing.see_with(Lens(*lens))
+        self._warned_no_goal = False
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -211,71 +206,61 @@ class Agent:
     def _relevant_anywhere(self, obj: str, attr: str) -> bool:
         table = self.learner.model.relevance
         feature = f"{obj}.{attr}"
-        actions = self.world.actions
+        actions = self.body.actions
         return any(table.is_relevant(feature, a) for a in actions) if actions else True
 
     # ---- bookkeeping
     def emit(self, record: dict) -> None:
-        record.setdefault("step", self.world.step)
-        record.setdefault("trial", self.world.trial)
+        record.setdefault("step", self.body.step)
+        record.setdefault("trial", self.body.trial)
         self._log(record)
 
     def _world_events(self) -> None:
-        from sbl_lang.printer import format_value
-
-        for ev in self.world.applied:
-            self.emit({"kind": "world", "event": f"at {ev.clock} {ev.at}: " + " ".join(format_value(w) for w in ev.words)})
+        """The events the world applied, from the harness's witness, to the log (unread)."""
+        if self.witness is not None:
+            for rec in self.witness.events():
+                self.emit(rec)
 
     # ---- starting
     def start(self, seed: int | None = None) -> Scene:
-        self.scene = self.world.reset(seed=self.config.seed if seed is None else seed)
+        self.scene = self.body.reset(seed=self.config.seed if seed is None else seed)
         self._world_events()
-        self._begin_homing()
+        if not self.body.offers_goal and not self._warned_no_goal:
+            self._warned_no_goal = True
+            self.emit({"kind": "no-goal-signal", "goal": None,
+                       "detail": "the world offers no goal signal: the agent explores and learns, "
+                                 "and tracks only the goals a user gives"})
+        self._trial_begun()
         return self.scene
 
     def next_trial(self) -> Scene:
-        self.scene = self.world.next_trial()
+        self.scene = self.body.next_trial()
         self._world_events()
         self.goals.tried.clear()
         self.goals.current = None
         self._reset_tracking()
-        self._begin_homing()
+        self._trial_begun()
         return self.scene
 
-    def _tried_by_homing(self) -> None:
-        """Homing went round the remembered goal in vain: the goal scenes met on the signal
-        there (within the rings) have been tried where they were met, and count as tried."""
-        h = self.homing
-        if h is None or h.goal is None or not h.searched_in_vain or not h.began_known:
-            return
-        reach = h.reach
-        for g in list(self.goals.goals):
-            if self.goals.moved:  # the last scene counted concluded it
-                break
-            if g.name in self.goals.tried:
-                continue
-            if any(math.dist(p, h.goal) <= reach for p in h.where_met(self.goal_poses.get(g.name, ()))):
-                for ev in self.goals.give_up(g.name, self.world.step):
-                    self._goal_event(ev)
+    # ---- hooks for an extension given more (engine/given/); nothing here
+    def _trial_begun(self) -> None:
+        """A trial began (``self.scene`` is its first scene)."""
 
-    def _new_sweep(self) -> None:
-        self._sweep = (Sweep(self.homing.motions) if self.homing is not None and self.config.homing.sweep
-                       else None)
+    def _given_choice(self, allowed: Callable[[str], bool]) -> str | None:
+        """An action chosen by what an extension is given, before the goal scenes; None: none."""
+        return None
 
-    def _begin_homing(self) -> None:
-        if self.homing is None or self.scene is None:
-            return
-        if self.goals.moved:
-            self._new_sweep()
-        h = self.homing
-        h.motions = self.world.motions
-        start = h.begin_trial(self.scene, self.planner.places.place_of(self.scene, create=False))
-        if h.goal is not None:
-            where = "a start seen before" if start.trials else "a new start"
-            self.emit({"kind": "goal-homing", "goal": None,
-                       "detail": f"{where}; the goal signal came at ({h.goal[0]:.1f}, {h.goal[1]:.1f}) "
-                                 f"in the agent's frame, here is ({h.x:.1f}, {h.y:.1f})"
-                                 + ("" if h.sure else ", not sure yet")})
+    def _acted(self, before: Scene, action: str, after: Scene, on_goal: bool, place: int | None) -> None:
+        """One action was taken and learned from."""
+
+    def _met_goal(self, name: str | None) -> None:
+        """The goal signal came, in the view of goal scene ``name``."""
+
+    def _goal_moved(self) -> None:
+        """The goal list concluded that the goal moved."""
+
+    def _trial_ended(self, reached: bool) -> None:
+        """The trial ended, its random actions after the goal included."""
 
     def _reset_tracking(self) -> None:
         self._tracking_steps = 0
@@ -293,25 +278,16 @@ class Agent:
         """
         scene = self.scene
         assert scene is not None
-        actions = self.world.actions
+        actions = self.body.actions
+        if not actions:
+            raise RuntimeError("the body offers no action now")
         self.via = "explore"
         allowed = lambda a: a in actions and self.advice_factor(scene, a) > 0
-        if not explore_only and self.homing is not None:
-            step, missed = self.homing.choose(allowed)
-            if missed is not None:
-                self.emit({"kind": "goal-home-missed", "goal": None, "detail": missed})
-                if self.config.homing.tried_by_homing:
-                    self._tried_by_homing()
+        if not explore_only:
+            step = self._given_choice(allowed)
             if step is not None:
-                self.via = "home"
                 return step, True, None
         if not explore_only and self.goals.moved:
-            sw = self._sweep
-            if sw is not None and self.homing is not None and sw.actions < self.config.homing.sweep:
-                step = sw.next(self.homing.last_blocked, allowed)
-                if step is not None:
-                    self.via = "sweep"
-                    return step, True, None
             step = self._search(scene, actions)
             if step is not None:
                 self.via = "search"
@@ -394,7 +370,7 @@ class Agent:
         if g is not None and self._tracking_steps >= self.config.track_budget:
             self.emit({"kind": "goal-given-up", "goal": g.name,
                        "detail": f"not reached in {self._tracking_steps} actions"})
-            for ev in self.goals.give_up(g.name, self.world.step):
+            for ev in self.goals.give_up(g.name, self.body.step):
                 self._goal_event(ev)
             self._reset_tracking()
             g = None
@@ -403,14 +379,14 @@ class Agent:
             if g is not None:
                 self.goals.current = g.name
                 self._reset_tracking()
-                self._goal_event(GoalEvent("goal-tracking", g.name, self.world.step,
+                self._goal_event(GoalEvent("goal-tracking", g.name, self.body.step,
                                            f"successes {g.successes} failures {g.failures}"))
         return g
 
     def _goal_event(self, ev: GoalEvent) -> None:
         if ev.kind == "goal-moved":
             self._searched = set()
-            self._new_sweep()
+            self._goal_moved()
         self.emit({**ev.to_dict(), "kind": ev.kind})
 
     # ---- the cycle
@@ -425,7 +401,7 @@ class Agent:
         if action is None:
             action, planned, target = self.choose(explore_only)
         self.learner.predict(before, action)  # M1: what the model expects (observe re-checks it)
-        after = self.world.act(action)
+        after = self.body.act(action)
         self.actions_taken += 1
         self._world_events()
         events = self.learner.observe(before, action, after)
@@ -440,27 +416,17 @@ class Agent:
         self.scene = after
         if target is not None:
             self._tracking_steps += 1
-        on_goal = bool(self.world.goal)
+        on_goal = self.body.goal
         place = self.planner.places.place_of(after, create=False)
-        if self.homing is not None:
-            self.homing.motions = self.world.motions
-            pg = self.planner.places
-            blocked = pg.between(before, after) < self.config.homing.blocked
-            alike = self.homing.look_alikes(place, lambda: pg.distances(*pg.vector(after)))
-            self.homing.moved_by(action, blocked, on_goal, place, alike, after)
+        self._acted(before, action, after, on_goal, place)
         if place is not None:
             self._searched.add(place)
         if on_goal:
-            ev = self.goals.on_goal(after, self.world.step)
+            ev = self.goals.on_goal(after, self.body.step)
             self._goal_event(ev)
             if ev.goal is not None and place is not None:
                 self.goal_places.setdefault(ev.goal, set()).add(place)
-            h = self.homing
-            sure = h is not None and h.filter_spread <= h.config.mapped
-            if ev.goal is not None and h is not None and (sure or h.follows_map):
-                poses = self.goal_poses.setdefault(ev.goal, [])
-                poses.append((h.x, h.y, h.map_node, sure))
-                del poses[:-h.config.localise.records]  # the latest, as the map keeps them
+            self._met_goal(ev.goal)
             self._reset_tracking()
         elif (target is not None and planned and not self.goal_places.get(target)
               and (g := self.goals.get(target)) is not None and self.goals.similar(after, g)):
@@ -478,11 +444,11 @@ class Agent:
                         and self.goals.similar(after, g)):
                     reached.append(n)
             for name in reached:
-                for ev in self.goals.on_reached_without_goal(name, self.world.step):
+                for ev in self.goals.on_reached_without_goal(name, self.body.step):
                     self._goal_event(ev)
             if reached:
                 self._reset_tracking()
-        return StepRecord(self.world.step, self.world.trial, action, planned, target, on_goal, surprised, events)
+        return StepRecord(self.body.step, self.body.trial, action, planned, target, on_goal, surprised, events)
 
     # ---- runs
     def run_trials(self, trials: int, progress: Callable[[StepRecord], None] | None = None) -> list[TrialRecord]:
@@ -499,22 +465,21 @@ class Agent:
         """Run a number of actions; a reached goal ends the trial and the next one starts."""
         if self.scene is None:
             self.start()
-        end = self.world.step + steps
-        while self.world.step < end:
-            rec = self.run_trial(progress, limit=end - self.world.step)
+        end = self.body.step + steps
+        while self.body.step < end:
+            rec = self.run_trial(progress, limit=end - self.body.step)
             self.trials.append(rec)
-            if self.world.step >= end or not rec.reached:
+            if self.body.step >= end or not rec.reached:
                 break
             self.next_trial()
         return self.trials
 
     def run_trial(self, progress: Callable[[StepRecord], None] | None, limit: int | None = None) -> TrialRecord:
-        world = self.world
-        trial = world.trial
-        oracle = world.oracle()
-        start = world.describe_state()
-        platform = describe_goal(world)
-        first = world.step + 1
+        body = self.body
+        trial = body.trial
+        seen = self.witness.trial() if self.witness is not None else {}
+        oracle, start, platform = seen.get("oracle"), seen.get("start", ""), seen.get("platform", "")
+        first = body.step + 1
         self.emit({"kind": "trial-start", "start": start, "oracle": oracle})
         budget = self.config.trial_budget if limit is None else min(self.config.trial_budget, limit)
         n = 0
@@ -536,9 +501,8 @@ class Agent:
                 rec = self.cycle(explore_only=True)
                 if progress:
                     progress(rec)
-        if self.homing is not None:
-            self.homing.end_trial(reached)
-        record = TrialRecord(trial, start, platform, seek_actions, oracle, reached, first, world.step)
+        self._trial_ended(reached)
+        record = TrialRecord(trial, start, platform, seek_actions, oracle, reached, first, body.step)
         self.emit({"kind": "trial-end", "actions": seek_actions, "oracle": oracle, "reached": reached})
         return record
 

@@ -68,10 +68,10 @@ def run_sequence(
     if agent.scene is None:
         agent.start()
     for st in seq.steps:
-        if st.action not in agent.world.actions:
+        if st.action not in agent.body.actions:
             raise SequenceError(
                 f"{seq.kind} '{seq.name}' uses action '{st.action}', which the world does not offer "
-                f"(it offers {', '.join(agent.world.actions)})"
+                f"(it offers {', '.join(agent.body.actions)})"
             )
     # the start: a scene to be in, or a condition to hold
     start_scene = _scene(seq.start, scenes)

@@ -61,7 +61,7 @@ def actions_plot(trials, path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from engine.agent import Agent, AgentConfig
+    from engine.agent import Agent, AgentConfig, Witness
     from engine.cli import UsageError
     from engine.cli.run import make_learner, print_summary, progress_bar, trial_table
     from engine.experiments import EventLog, OutputError, prepare_output
@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(None)
     learner = make_learner(world, None)
     log = EventLog(out / "events.jsonl")
-    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=log)
+    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=log, witness=Witness(world))
     print(f"SBL in the water maze ({world.name}): {args.trials} trials, seed {args.seed}; "
           f"the robot starts knowing nothing.", flush=True)
     bar = progress_bar(args.trials, "trial", args.quiet)
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
                   f"in {rec.actions} actions (oracle {rec.oracle})")
 
     try:
-        result = run_agent(agent, trials=args.trials, out=out, log=log, progress=on_step, on_trial=on_trial)
+        result = run_agent(agent, world, trials=args.trials, out=out, log=log, progress=on_step, on_trial=on_trial)
     finally:
         bar.close()
     if result.trials:

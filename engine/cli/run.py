@@ -20,7 +20,10 @@ def register(sub: argparse._SubParsersAction) -> None:
             "exploratory), predict, act, observe, detect surprises, analyse, adapt -- in WORLD "
             "(an arena script or a scripted world; without WORLD, the built-in water maze). "
             "Trials follow the world's 'at trial N' events: a trial ends when the robot reaches "
-            "the hidden goal, then it takes 10 random actions to gather goal scenes. The run "
+            "the hidden goal, then it takes 10 random actions to gather goal scenes. The agent is "
+            "given nothing of its world but the action names, the scenes, the goal signal and the "
+            "trial boundaries (SPEC 3.1); --given odometry runs the extension that is also handed "
+            "each action's nominal motion and the camera's geometry, reported apart. The run "
             "ends with a summary; with --out DIR, DIR receives model.sbl, events.jsonl (one JSON "
             "object per event, with step and trial), trials.csv and an overhead picture of each "
             "trial. Ctrl-C stops the run and saves what was learned so far."
@@ -28,10 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=(
             "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
             "  sbl run examples/worlds/water_maze_moved.sbl --trials 9 --out runs/e6\n"
-            "  sbl run examples/worlds/water_maze_moved.sbl --homing sweep=0 \\\n"
-            "      --homing tried_by_homing=false --homing forget_moved=false\n"
-            "      (E6 without the settings that serve a platform that moves)\n"
-            "  sbl run --trials 9 --homing slam=false   (E5 without the metric map)\n"
+            "  sbl run --trials 9 --given odometry   (beyond the paper: given an efference copy\n"
+            "      and the camera's geometry)\n"
+            "  sbl run --trials 9 --given odometry --homing slam=false   (without the metric map)\n"
             "  sbl run examples/worlds/walkthrough.sbl --steps 200 --save model.sbl\n"
             "  sbl run examples/worlds/walkthrough.sbl --goal examples/goals/walkthrough.sbl --steps 100"
         ),
@@ -52,10 +54,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
     p.add_argument("--save", metavar="OUT", help="save the learned model to OUT")
     p.add_argument("--out", metavar="DIR", help="folder for model, event log, trials.csv, pictures")
+    p.add_argument("--given", choices=("odometry",), metavar="WHAT",
+                   help="beyond the paper, opt-in: 'odometry' hands the agent each action's nominal "
+                        "motion and the camera's geometry (engine/given/); default: given nothing")
     p.add_argument("--homing", type=homing_setting, action="append", default=[], metavar="NAME=VALUE",
-                   help="a homing setting (HomingConfig in engine/agent/homing.py), e.g. sweep=0, "
-                        "tour=true or rings=4,8; repeat for more (docs/agent.md has what "
-                        "each does)")
+                   help="with --given odometry, a homing setting (HomingConfig in "
+                        "engine/given/homing.py), e.g. sweep=0, tour=true or rings=4,8; repeat for "
+                        "more (docs/given.md has what each does)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -72,8 +77,8 @@ def _positive(text: str) -> int:
 
 def homing_setting(text: str) -> tuple[str, Any]:
     """``--homing NAME=VALUE``: a field of HomingConfig and its value, read by the field's type
-    (engine.agent.homing.setting_from_text), never evaluated."""
-    from engine.agent.homing import setting_from_text
+    (engine.given.homing.setting_from_text), never evaluated."""
+    from engine.given.homing import setting_from_text
 
     name, eq, value = text.partition("=")
     if not eq or not name.strip():
@@ -200,8 +205,9 @@ def print_summary(summary: dict, out=None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from engine.agent import Agent, AgentConfig
-    from engine.agent.homing import HomingConfig, check_settings
+    from engine.agent import AgentConfig, Witness
+    from engine.given import given_agent
+    from engine.given.homing import HomingConfig, check_settings
     from engine.agent.sequences import SequenceError, run_sequence
     from engine.cli import UsageError
     from engine.experiments import EventLog, OutputError, check_writable_file, prepare_output
@@ -210,6 +216,9 @@ def run(args: argparse.Namespace) -> int:
 
     # everything is checked before the run starts: nothing is written on bad input
     homing = dict(args.homing)
+    if homing and args.given != "odometry":
+        raise UsageError("--homing: homing settings need --given odometry (the SBL agent is given "
+                         "no motions to home on)")
     try:
         check_settings(homing)
     except ValueError as e:
@@ -234,8 +243,9 @@ def run(args: argparse.Namespace) -> int:
         else:
             steps = DEFAULT_STEPS
     log = EventLog(out / "events.jsonl" if out is not None else None)
-    agent = Agent(world, learner, AgentConfig(seed=args.seed, homing=HomingConfig(**homing)),
-                  log=log)
+    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed), log=log,
+                        witness=Witness(world),
+                        homing=HomingConfig(**homing) if args.given == "odometry" else None)
     agent.start(args.seed)
     for seq, scenes in sequences:
         try:
@@ -257,7 +267,7 @@ def run(args: argparse.Namespace) -> int:
             bar.update(1)
 
     try:
-        result = run_agent(agent, steps=steps, trials=trials, out=out, save=save, log=log,
+        result = run_agent(agent, world, steps=steps, trials=trials, out=out, save=save, log=log,
                            progress=on_step, on_trial=on_trial)
     finally:
         bar.close()

@@ -96,9 +96,10 @@ class Session:
     # ------------------------------------------------------------------ world
     def attach(self, world: Any) -> None:
         """Live in ``world`` from now on: an agent with this learner, the world reset."""
-        from ..agent import Agent, AgentConfig
+        from ..agent import Agent, AgentConfig, Witness
 
-        agent = Agent(world, self.learner, AgentConfig(seed=self.seed), log=self._note)
+        agent = Agent(world, self.learner, AgentConfig(seed=self.seed), log=self._note,
+                      witness=Witness(world))
         try:
             agent.start(self.seed)
         except ValueError as e:  # an event due at the start that cannot happen
@@ -110,10 +111,11 @@ class Session:
         """Use another learner (a loaded model); the world, if any, goes on where it is."""
         self.learner = learner
         if self.world is not None:
-            from ..agent import Agent, AgentConfig
+            from ..agent import Agent, AgentConfig, Witness
 
             scene = self.agent.scene if self.agent is not None else None
-            self.agent = Agent(self.world, learner, AgentConfig(seed=self.seed), log=self._note)
+            self.agent = Agent(self.world, learner, AgentConfig(seed=self.seed), log=self._note,
+                               witness=Witness(self.world))
             if scene is None:
                 self.agent.start(self.seed)
             else:

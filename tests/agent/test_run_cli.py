@@ -166,7 +166,8 @@ def test_ctrl_c_stops_the_run_after_the_cycle_it_came_in(tmp_path):
     from engine.experiments import run
     from worlds import load_world
 
-    agent = Agent(load_world(MAZE), config=AgentConfig(seed=2))
+    world = load_world(MAZE)
+    agent = Agent(world, config=AgentConfig(seed=2))
     seen = []
 
     def progress(rec):
@@ -175,7 +176,7 @@ def test_ctrl_c_stops_the_run_after_the_cycle_it_came_in(tmp_path):
             os.kill(os.getpid(), signal.SIGINT)  # as a terminal's Ctrl-C would
 
     before = signal.getsignal(signal.SIGINT)
-    result = run(agent, steps=10_000, out=tmp_path, progress=progress)
+    result = run(agent, world, steps=10_000, out=tmp_path, progress=progress)
     assert result.interrupted
     assert agent.actions_taken == 5 == len(seen)  # no cycle after the one Ctrl-C came in
     assert signal.getsignal(signal.SIGINT) is before  # the handler is put back
@@ -195,25 +196,29 @@ def test_ctrl_c_stops_the_run_after_the_cycle_it_came_in(tmp_path):
 def test_a_bad_homing_setting_is_refused_before_the_run(setting, words, tmp_path, capsys):
     out = tmp_path / "out"
     with pytest.raises(SystemExit) as e:
-        sys.exit(main(["run", "--steps", "5", "--homing", setting, "--out", str(out), "-q"]))
+        sys.exit(main(["run", "--steps", "5", "--given", "odometry", "--homing", setting, "--out", str(out),
+                       "-q"]))
     assert e.value.code == 2
     assert words in capsys.readouterr().err
     assert not out.exists()
 
 
 def test_homing_settings_reach_the_agent(tmp_path, capsys):
-    """``--homing enabled=false`` runs the agent a HomingConfig(enabled=False) runs (computed here),
-    and no action of it is chosen by homing; ``--homing sweep=150 --homing tried_by_homing=true``
-    parses to the two options, typed."""
-    from engine.agent import Agent, AgentConfig
-    from engine.agent.homing import HomingConfig
+    """``--given odometry --homing enabled=false`` runs the agent a HomingConfig(enabled=False) runs
+    (computed here), and no action of it is chosen by homing; ``--homing sweep=150 --homing
+    tried_by_homing=true`` parses to the two options, typed."""
+    from engine.agent import Witness
     from engine.cli.run import homing_setting
+    from engine.given import OdometryAgent, OdometryConfig
+    from engine.given.homing import HomingConfig
     from worlds import load_world
 
-    own = Agent(load_world(None), config=AgentConfig(seed=2, homing=HomingConfig(enabled=False))).run_trials(2)
+    w = load_world(None)
+    own = OdometryAgent(w, config=OdometryConfig(seed=2, homing=HomingConfig(enabled=False)),
+                        witness=Witness(w)).run_trials(2)
     out = tmp_path / "off"
-    code, _, err = _run(["run", "--trials", "2", "--seed", "2", "--homing", "enabled=false",
-                              "--out", str(out), "-q"], capsys)
+    code, _, err = _run(["run", "--trials", "2", "--seed", "2", "--given", "odometry", "--homing",
+                         "enabled=false", "--out", str(out), "-q"], capsys)
     assert code == 0, err
     rows = list(csv.DictReader((out / "trials.csv").open()))
     assert [int(r["actions"]) for r in rows] == [t.actions for t in own]

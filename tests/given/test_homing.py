@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pytest
 
-from engine.agent import Agent, AgentConfig
-from engine.agent.homing import Homing, HomingConfig
-from engine.agent.localise import LocaliseConfig, ParticleFilter, ViewMap
+from engine.given import OdometryAgent, OdometryConfig
+from engine.given.homing import Homing, HomingConfig
+from engine.given.localise import LocaliseConfig, ParticleFilter, ViewMap
 from sbl_lang.terms import Percept, Scene
 from worlds import load_world
 
@@ -320,13 +320,13 @@ def test_the_arena_offers_its_nominal_motions_and_a_swap_does_not_change_them():
 
 
 def test_the_agent_homes_in_the_arena_and_not_in_a_scripted_world():
-    arena = Agent(load_world(None), config=AgentConfig(seed=1))
+    arena = OdometryAgent(load_world(None), config=OdometryConfig(seed=1))
     assert arena.homing is not None
-    scripted = Agent(load_world("examples/worlds/grid_maze.sbl"), config=AgentConfig(seed=1))
+    scripted = OdometryAgent(load_world("examples/worlds/grid_maze.sbl"), config=OdometryConfig(seed=1))
     assert scripted.homing is None
-    off = AgentConfig(seed=1)
+    off = OdometryConfig(seed=1)
     off.homing = HomingConfig(enabled=False)
-    assert Agent(load_world(None), config=off).homing is None
+    assert OdometryAgent(load_world(None), config=off).homing is None
 
 
 def _event(text: str):
@@ -335,14 +335,14 @@ def _event(text: str):
     return command(text)
 
 
-def _agent_at_a_goal_searched_in_vain(began_known: bool = True) -> Agent:
+def _agent_at_a_goal_searched_in_vain(began_known: bool = True) -> OdometryAgent:
     """An arena agent whose homing went round the remembered goal (0, 0) without the signal,
     with two goal scenes: g1 met there, g2 met 30 inches away."""
     from sbl_lang.terms import Goal
 
-    config = AgentConfig(seed=1)
+    config = OdometryConfig(seed=1)
     config.homing = HomingConfig(tried_by_homing=True, sweep=150)
-    agent = Agent(load_world(None), config=config)
+    agent = OdometryAgent(load_world(None), config=config)
     agent.start()
     scene = agent.scene
     agent.goals.goals[:] = [Goal("g1", scene.percepts, 3, 0), Goal("g2", scene.percepts, 1, 0)]
@@ -433,25 +433,25 @@ def test_the_settings_for_a_platform_that_moves_are_the_defaults_and_reach_the_g
     and ``forget_moved`` is handed to the agent's goal list (off there, it is off in the list)."""
     config = HomingConfig()
     assert (config.sweep, config.tried_by_homing, config.forget_moved) == (150, True, True)
-    assert Agent(load_world(None), config=AgentConfig(seed=1)).goals.forget_moved
-    off = AgentConfig(seed=1, homing=HomingConfig(forget_moved=False))
-    assert not Agent(load_world(None), config=off).goals.forget_moved
+    assert OdometryAgent(load_world(None), config=OdometryConfig(seed=1)).goals.forget_moved
+    off = OdometryConfig(seed=1, homing=HomingConfig(forget_moved=False))
+    assert not OdometryAgent(load_world(None), config=off).goals.forget_moved
 
 
 def _first_trial(streams: str, particles: int = 600) -> tuple[list[str], int]:
     """Seed 2's first trial in the arena, its first 40 actions at most (the whole trial takes 41
     with the defaults): the actions, and the filter's guesses at its end."""
-    config = AgentConfig(seed=2, streams=streams, trial_budget=40,
+    config = OdometryConfig(seed=2, streams=streams, trial_budget=40,
                          homing=HomingConfig(localise=LocaliseConfig(particles=particles)))
     actions: list[str] = []
-    agent = Agent(load_world(None), config=config,
+    agent = OdometryAgent(load_world(None), config=config,
                   log=lambda e: actions.append(e["action"]) if e["kind"] == "action" else None)
     agent.run_trials(1)
     return actions, len(agent.homing.filter.x)
 
 
 def test_split_streams_let_two_filters_act_alike_until_one_steers():
-    """AgentConfig.streams: with the draws split, the actions come from a generator the filter
+    """OdometryConfig.streams: with the draws split, the actions come from a generator the filter
     does not draw from, so a filter of half the guesses leaves trial 1 (nothing homes before the
     goal is first found) exactly as it was; with one generator it changes it (docs/agent.md:
     chaos alone then shows as a paired t of 1.4 on trial 1 over 120 seeds)."""
@@ -465,4 +465,4 @@ def test_split_streams_let_two_filters_act_alike_until_one_steers():
 
 def test_streams_must_be_one_or_split():
     with pytest.raises(ValueError, match="streams must be one of one, split, not 'two'"):
-        AgentConfig(streams="two")
+        OdometryConfig(streams="two")

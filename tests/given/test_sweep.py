@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from engine.agent.sweep import Sweep
+from engine.given.sweep import Sweep
 
 MOTIONS = {"forward": (6.0, 0.0), "backward": (-4.0, 0.0), "left": (0.0, 30.0), "right": (0.0, -30.0)}
 

@@ -1,6 +1,6 @@
 """Corners as landmarks: where two walls' colours meet in the view.
 
-The map of views (engine/agent/localise.py) says where a view was seen, so it
+The map of views (engine/given/localise.py) says where a view was seen, so it
 says nothing of a pose where the agent has never been: a new start it was never
 put at is a pose like that. A rat in the water maze steers by distal cues; in a
 box of uniquely coloured walls (the paper's arena) the distal cues are the
@@ -22,7 +22,7 @@ a view, can be predicted at any pose once the corner's position is known:
   found is a median of 1.1 degrees from the true one (``benchmarks`` has no
   script for it; the check is in tests/agent/test_slam.py);
 - **the map**: where each corner (the ordered pair of colours, left and right) is,
-  is solved with every pose of the agent's life (engine/agent/slam.py);
+  is solved with every pose of the agent's life (engine/given/slam.py);
 - **fresh guesses** (``draw``): at a view that shows a known corner, guesses at
   random distances and directions from it, each facing so that it sees the
   corner where the view does (sensor resetting, as from the map of views, but

@@ -1,6 +1,6 @@
 """A map that stays metric: every pose of the agent's life, the corners and the goal, solved together.
 
-The particle filter (engine/agent/localise.py) places each view by its pose at
+The particle filter (engine/given/localise.py) places each view by its pose at
 the time, and that pose is the commanded motion summed with its errors, set
 right only where a view was seen before: the agent's frame bends
 (docs/agent.md, "How far off the map is"), and a map of views says nothing
@@ -16,7 +16,7 @@ once. At the end of each trial this solves, by least squares:
   before one (the walls are the lines between the solved corners that share a
   colour), has ``loose`` inches either way instead: there the robot slides
   along the wall;
-- **the corners**: each bearing a view gave to a corner (engine/agent/corners.py),
+- **the corners**: each bearing a view gave to a corner (engine/given/corners.py),
   ``bearing`` degrees;
 - **the starts**: a trial from a start seen before begins where the first trial
   from it did (``start`` inches, ``start_heading`` degrees); the first start is

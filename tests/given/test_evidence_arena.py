@@ -19,18 +19,18 @@ from __future__ import annotations
 
 import pytest
 
-from engine.agent import Agent, AgentConfig
-from engine.agent.homing import HomingConfig
+from engine.given import OdometryAgent, OdometryConfig
+from engine.given.homing import HomingConfig
 from worlds import load_world
 
-from .protocols import trials
+from tests.agent.protocols import trials
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_e5_in_the_arena_trial_1_explores_then_goal_scenes_are_tracked(seed):
-    run = trials(None, seed)
+    run = trials(None, seed, make=OdometryAgent)
     first = run.trials[0]
     # trial 1: nothing to plan towards, the platform is found by exploration
     assert first.reached and run.planned_in(1) == 0, run.actions
@@ -51,7 +51,7 @@ def test_e5_target_trials_5_to_9_within_twice_the_oracle_on_the_seeds_chosen(see
     defaults (44 of the 60 do; of seeds 1-10, 4, 5 and 6 do not): trial 1 finds the
     platform by exploration, and trials 5-9 take at most twice the oracle's actions, far
     below trial 1."""
-    run = trials(None, seed)
+    run = trials(None, seed, make=OdometryAgent)
     first, late = run.trials[0], run.trials[4:9]
     assert first.reached and run.planned_in(1) == 0, run.actions
     assert all(t.oracle for t in late)
@@ -70,9 +70,9 @@ def test_e6_with_the_sweep_the_first_move_is_concluded_and_the_new_place_found(s
     seeds 1-48; the seeds are the first three of those (seed 3 gives up trial 4 after 600
     actions)."""
     log: list[dict] = []
-    config = AgentConfig(seed=seed)
+    config = OdometryConfig(seed=seed)
     config.homing = HomingConfig(tried_by_homing=True, sweep=150)
-    agent = Agent(load_world("examples/worlds/water_maze_moved.sbl"), config=config, log=log.append)
+    agent = OdometryAgent(load_world("examples/worlds/water_maze_moved.sbl"), config=config, log=log.append)
     agent.run_trials(4)
     fourth = [r for r in log if r.get("trial") == 4]
     kinds = [r["kind"] for r in fourth]
@@ -92,7 +92,7 @@ def test_e6_after_each_move_moved_is_concluded_and_the_new_place_found_sooner_th
     moves found sooner in 29: docs/agent.md, "The arena"); the seeds are the first three of
     those 25."""
     log: list[dict] = []
-    agent = Agent(load_world("examples/worlds/water_maze_moved.sbl"), config=AgentConfig(seed=seed),
+    agent = OdometryAgent(load_world("examples/worlds/water_maze_moved.sbl"), config=OdometryConfig(seed=seed),
                   log=log.append)
     agent.run_trials(7)
     actions = [t.actions for t in agent.trials]
@@ -117,9 +117,9 @@ def test_e6_forgetting_the_first_places_scenes_concludes_the_second_move_within_
     the first place is tracked in trial 7 with ``forget_moved`` too (not traced)."""
     def run(forget: bool) -> list[dict]:
         log: list[dict] = []
-        config = AgentConfig(seed=8)
+        config = OdometryConfig(seed=8)
         config.homing = HomingConfig(tried_by_homing=True, sweep=150, forget_moved=forget)
-        Agent(load_world("examples/worlds/water_maze_moved.sbl"), config=config,
+        OdometryAgent(load_world("examples/worlds/water_maze_moved.sbl"), config=config,
               log=log.append).run_trials(7)
         return log
 

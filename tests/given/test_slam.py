@@ -1,4 +1,4 @@
-"""The metric map (engine/agent/slam.py) and the corners it is built on (engine/agent/corners.py).
+"""The metric map (engine/given/slam.py) and the corners it is built on (engine/given/corners.py).
 
 The expectations come from geometry, not from the code's output: a corner of the built-in
 arena is where two walls of known colours meet (examples/worlds/water_maze.sbl), and a robot
@@ -13,9 +13,9 @@ import math
 import numpy as np
 import pytest
 
-from engine.agent import corners as C
-from engine.agent.homing import Homing, HomingConfig, StartMemory
-from engine.agent.slam import Slam
+from engine.given import corners as C
+from engine.given.homing import Homing, HomingConfig, StartMemory
+from engine.given.slam import Slam
 from sbl_lang.terms import Percept, Scene
 from worlds import load_world
 from worlds.arena import ArenaWorld
@@ -365,10 +365,10 @@ def _arena_run(seed: int, trials: int):
     """An E5 run in the built-in arena, with the world's true pose at each of the metric map's
     nodes (read for measuring only, in the agent's frame)."""
     from benchmarks.common import in_frame
-    from engine.agent import Agent, AgentConfig
+    from engine.given import OdometryAgent, OdometryConfig
 
     world = load_world(None)
-    agent = Agent(world, config=AgentConfig(seed=seed))
+    agent = OdometryAgent(world, config=OdometryConfig(seed=seed))
     h = agent.homing
     truth: list[tuple[float, float, float]] = []
     begin, moved = h.begin_trial, h.moved_by
@@ -413,7 +413,7 @@ def test_in_the_arena_the_solution_is_nearer_the_true_poses_in_most_runs():
 
 def test_the_jacobian_is_the_derivative_of_the_residuals():
     """The solver's steps use an analytic Jacobian: it must match central differences."""
-    from engine.agent.slam import Solution
+    from engine.given.slam import Solution
 
     rng = np.random.default_rng(1)
     slam = Slam()

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from engine import Learner
-from engine.agent import Agent, AgentConfig
-from engine.agent.homing import HomingConfig
+from engine.given import OdometryAgent, OdometryConfig
+from engine.given.homing import HomingConfig
 from engine.agent.life import learner_config_for
 from worlds import load_world
 
@@ -42,7 +42,7 @@ def test_the_aliasing_measurement_reports_every_view(capsys):
 def test_the_perfect_places_diagnostic_keys_places_by_the_true_pose():
     pp = _load("perfect_places")
     world = load_world(None)
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2, homing=HomingConfig(enabled=False)))
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=2, homing=HomingConfig(enabled=False)))
     places = pp.PosePlaces(world, 8.0, 30.0, features=agent.planner.features)
     agent.planner.places = places
     agent.start()
@@ -97,7 +97,7 @@ def test_the_drive_measurement_follows_every_drive_along_the_robots_heading():
     rows = _load("drives").measure(None, 2, 1)
     world = load_world(None)
     events = []
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2), log=events.append)
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=2), log=events.append)
     agent.start()
     agent.run_trial(None)  # the same run: the same seed
     drives = Counter(e["action"] for e in events if e["kind"] == "action" and e["action"] in ("forward", "backward"))
@@ -178,7 +178,7 @@ def _map_errors_after_30_actions(true_map: bool) -> list[float]:
         if event["kind"] == "action" and homing:
             truth[homing[0].steps + 1] = me.in_frame(world.pose, origin)
 
-    agent = Agent(world, Learner(learner_config_for(world)), AgentConfig(seed=2), log=log)
+    agent = OdometryAgent(world, Learner(learner_config_for(world)), OdometryConfig(seed=2), log=log)
     homing.append(agent.homing)
     if true_map:
         agent.homing.view_map = tm.TrueViewMap(lambda: tm.in_frame(world.pose, origin),
@@ -236,7 +236,7 @@ def test_the_homing_snapshot_replays_the_run_the_agent_would_have_had(capsys):
     second variant starts from the same state too); every action of a replayed trial is counted
     in exactly one phase."""
     hs = _load("homing_snapshot")
-    plain = Agent(load_world(None), config=AgentConfig(seed=2))
+    plain = OdometryAgent(load_world(None), config=OdometryConfig(seed=2))
     own = [r.actions for r in plain.run_trials(2)]
     agent = hs.learned(None, 2, 1)
     first = hs.forked(agent, {}, 2, 0, 1)
@@ -271,7 +271,13 @@ def test_the_water_maze_runs_are_the_runs_sbl_run_makes(tmp_path, capsys):
     """Each run, in its own process, is the agent's run for its seed (seeds 2 and 4, trial 1,
     computed here in this process); a second invocation against the saved runs pairs them
     seed by seed and, the runs being the same, finds a ratio of exactly 1."""
-    own = {s: Agent(load_world(None), config=AgentConfig(seed=s)).run_trials(1)[0] for s in (2, 4)}
+    from engine.agent import Agent, AgentConfig, Witness
+
+    def one(s):
+        w = load_world(None)
+        return Agent(w, config=AgentConfig(seed=s), witness=Witness(w)).run_trials(1)[0]
+
+    own = {s: one(s) for s in (2, 4)}  # the SBL agent, given nothing: the script's default
     wm = _load("water_maze")
     saved = tmp_path / "runs.json"
     wm.main(["--seeds", "2,4", "--trials", "1", "--late", "1", "--jobs", "2", "--save", str(saved)])

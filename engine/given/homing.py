@@ -8,7 +8,7 @@ room the platform was. The agent does the same when its world offers an
 worlds do not):
 
 - its frame is the first start's (the robot at the origin, heading 0); a
-  particle filter over poses in that frame (engine/agent/localise.py) moves by
+  particle filter over poses in that frame (engine/given/localise.py) moves by
   the commanded motions and is weighed by the views, against the map of where
   each place was seen (optionally, a view not mapped yet by the mapped places it
   looks most like); a drive whose scene did not change (the robot pushing
@@ -111,7 +111,7 @@ class HomingConfig:
     default since they were measured together (off before): ``tried_by_homing``, the goal
     scenes met on the signal within the rings of the remembered goal count as tried when
     homing went round it in vain in a trial begun at a known start; ``sweep``, the actions
-    a trial may spend sweeping the box lane by lane (engine/agent/sweep.py) once the goal
+    a trial may spend sweeping the box lane by lane (engine/given/sweep.py) once the goal
     is concluded moved, before the place search (0: never; 150, the default, is what was
     measured); ``forget_moved``, on the goal list (engine/agent/goals.py): the scenes
     listed when the goal was concluded moved are not tracked again, nor needed for the
@@ -130,7 +130,7 @@ class HomingConfig:
     paired geometric mean 0.92, within the spread between seeds), and E6 worse.
 
     ``slam`` (on by default) keeps a metric map in a world that offers its camera's lens
-    (engine/agent/slam.py): at the end of each trial every pose of the life, the walls'
+    (engine/given/slam.py): at the end of each trial every pose of the life, the walls'
     corners and the goal are solved together, and the solution moves the map of views, the
     starts and the goal (``metric``: its settings). In a trial begun lost, each view that
     shows a known corner weighs the guesses by the bearing they predict (``corner_sigma``

@@ -15,7 +15,7 @@ Monte Carlo localisation does (Dellaert, Fox, Burgard and Thrun 1999):
   (a kernel density, so a look-alike seen at several poses supports all of
   them, and the history of views and motions picks among them);
 - a view whose place is not in the map yet weighs nothing, or (an option of
-  engine/agent/homing.py, which chooses them) the poses of the mapped places it
+  engine/given/homing.py, which chooses them) the poses of the mapped places it
   looks most like, with a wider kernel;
 - a few particles are drawn afresh each view from the poses where this place
   was seen (sensor resetting; Lenser and Veloso 2000), so a start the agent
@@ -59,7 +59,7 @@ class LocaliseConfig:
 class ViewMap:
     """For each place, the poses it was seen at: rows of x, y, heading (radians), variance, the
     step it was seen at (the filter does not weigh its guesses by what it has just put in), and
-    the node of the metric map it was seen at (engine/agent/slam.py; -1: none), through which
+    the node of the metric map it was seen at (engine/given/slam.py; -1: none), through which
     the map's solution moves the pose."""
 
     records: dict[int, np.ndarray] = field(default_factory=dict)
