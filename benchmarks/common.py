@@ -8,12 +8,14 @@ drives.py, arrivals.py and water_maze.py import it.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import statistics
 import sys
 from typing import Any
 
+from engine.agent import AgentConfig, PlanConfig
 from engine.given.homing import check_settings, setting_from_text
 from sbl_lang.errors import SblError
 from worlds import load_world
@@ -88,9 +90,10 @@ def geometric_mean_t(logs: list[float]) -> tuple[float, float]:
 
 
 #: the keys of a variant that are not homing settings: ``given`` (null: the SBL agent, given
-#: nothing; "odometry": the extension of engine/given/) and ``places`` (false: the rules
-#: planner alone, without the place graph)
-AGENT_KEYS = ("given", "places")
+#: nothing; "odometry": the extension of engine/given/), ``places`` (false: the rules
+#: planner alone, without the place graph), ``agent`` and ``plan`` (objects of AgentConfig
+#: and PlanConfig fields whose values are JSON numbers, true/false or strings)
+AGENT_KEYS = ("given", "places", "agent", "plan")
 
 
 def variants(text: str) -> dict[str, dict]:
@@ -113,6 +116,8 @@ def variants(text: str) -> dict[str, dict]:
             places = settings.get("places", True)
             if not isinstance(places, bool):
                 raise ValueError(f"places must be true or false, not {places!r}")
+            _check_fields(settings, "agent", AgentConfig)
+            _check_fields(settings, "plan", PlanConfig)
             homing = {key: setting_from_text(key, _as_text(value))
                       for key, value in settings.items() if key not in AGENT_KEYS}
             check_settings(homing)
@@ -120,6 +125,22 @@ def variants(text: str) -> dict[str, dict]:
         except ValueError as e:
             raise argparse.ArgumentTypeError(f"variant '{name}': {e}")
     return out
+
+
+def _check_fields(settings: dict, key: str, cls: type) -> None:
+    """``settings[key]``, if given, must be an object of ``cls``'s scalar fields, typed alike."""
+    given = settings.get(key, {})
+    if not isinstance(given, dict):
+        raise ValueError(f"{key} must be an object of {cls.__name__} fields")
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    for name, value in given.items():
+        f = known.get(name)
+        default = getattr(cls(), name, None) if f is not None else None
+        if f is None or not isinstance(default, (bool, int, float, str)):
+            raise ValueError(f"{key}: no setting named '{name}' ({', '.join(sorted(known))})")
+        kind = (int, float) if isinstance(default, float) else type(default)
+        if isinstance(default, bool) != isinstance(value, bool) or not isinstance(value, kind):
+            raise ValueError(f"{key}: {name} must be like {default!r}, not {value!r}")
 
 
 def _as_text(value: Any) -> str:

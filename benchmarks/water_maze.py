@@ -85,8 +85,8 @@ def run_one(world: str | None, seed: int, settings: dict, trials: int, streams: 
     homing = {k: v for k, v in settings.items() if k not in AGENT_KEYS}
     if homing and given is None:
         raise ValueError("homing settings need given odometry")
-    config = AgentConfig(seed=seed, streams=streams,
-                         plan=PlanConfig(use_places=settings.get("places", True)))
+    plan = PlanConfig(**{"use_places": settings.get("places", True), **settings.get("plan", {})})
+    config = AgentConfig(**{"seed": seed, "streams": streams, "plan": plan, **settings.get("agent", {})})
     agent = given_agent(given, w, config=config, log=log, witness=Witness(w),
                         homing=HomingConfig(**homing) if given else None)
     rows = agent.run_trials(trials)

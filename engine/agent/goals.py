@@ -84,6 +84,9 @@ class GoalList:
     forget_moved: bool = False
     #: the scenes listed when the goal was last concluded moved, not met on the goal since
     stale: set[str] = field(default_factory=set)
+    #: whether a scene given up (not reached in the tracking budget) counts towards "moved";
+    #: False: only scenes reached without the signal (failed) do, the paper's "tried"
+    give_ups_conclude: bool = True
 
     # ---- similarity
     def _view(self, percepts: Iterable[Percept]) -> dict[str, dict[str, float]]:
@@ -154,8 +157,12 @@ class GoalList:
         return out + self._moved_if_all_tried(step)
 
     def _moved_if_all_tried(self, step: int) -> list[GoalEvent]:
-        """Every listed scene tried in vain, failed or given up, in any order: the goal moved."""
-        if self.goals and all(g.name in self.tried or self.forgotten(g.name) for g in self.goals):
+        """Every listed scene tried in vain, failed or given up, in any order: the goal moved.
+
+        With ``give_ups_conclude`` off, every scene must have been reached without the
+        signal (failed): not reaching a scene says nothing of where the goal is."""
+        done = self.tried if self.give_ups_conclude else self.failed
+        if self.goals and all(g.name in done or self.forgotten(g.name) for g in self.goals):
             return [self._conclude_moved(step)]
         return []
 

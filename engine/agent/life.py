@@ -72,7 +72,10 @@ class AgentConfig:
     fail to bring the tracked scene closer before the agent calls it an
     oscillation and breaks it with ``burst`` exploratory actions;
     ``forget_moved``: once the goal is concluded moved, the goal scenes listed then
-    are not tracked again until one is met on the goal (engine/agent/goals.py).
+    are not tracked again until one is met on the goal (engine/agent/goals.py);
+    ``give_ups_conclude``: a goal scene given up (not reached in ``track_budget``)
+    counts towards concluding that the goal moved (False: only scenes reached
+    without the signal do).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -92,6 +95,7 @@ class AgentConfig:
     plan: PlanConfig = field(default_factory=PlanConfig)
     similarity: Similarity = field(default_factory=Similarity)
     forget_moved: bool = True
+    give_ups_conclude: bool = True
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -163,7 +167,8 @@ class Agent:
             self.rng = self.spare_rng = np.random.default_rng(self.config.seed)
         self.explorer = Explorer(self.rng)
         self.goals = GoalList(self.learner.model.goals, self.config.similarity, self._relevant_anywhere,
-                              forget_moved=self.config.forget_moved)
+                              forget_moved=self.config.forget_moved,
+                              give_ups_conclude=self.config.give_ups_conclude)
         self.planner = Planner(self.learner, self.config.plan, self._advice_cost, self._relevant_anywhere)
         self._log = log or (lambda record: None)
         self.scene: Scene | None = None
