@@ -75,7 +75,10 @@ class AgentConfig:
     are not tracked again until one is met on the goal (engine/agent/goals.py);
     ``give_ups_conclude``: a goal scene given up (not reached in ``track_budget``)
     counts towards concluding that the goal moved (False: only scenes reached
-    without the signal do).
+    without the signal do); ``place_optimism``: on the place graph, an action never
+    taken from a place is assumed to lead this many actions from the goal (0: off;
+    engine/agent/places.py), so the agent tries what it has not tried where that
+    could be shorter than the way it knows.
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -96,6 +99,7 @@ class AgentConfig:
     similarity: Similarity = field(default_factory=Similarity)
     forget_moved: bool = True
     give_ups_conclude: bool = True
+    place_optimism: float = 0.0
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -170,6 +174,9 @@ class Agent:
                               forget_moved=self.config.forget_moved,
                               give_ups_conclude=self.config.give_ups_conclude)
         self.planner = Planner(self.learner, self.config.plan, self._advice_cost, self._relevant_anywhere)
+        # places measure locations over the image the sensors declare, as the planner does
+        self.planner.places.width, self.planner.places.height = self.config.plan.width, self.config.plan.height
+        self.planner.places.optimism = self.config.place_optimism
         self._log = log or (lambda record: None)
         self.scene: Scene | None = None
         self.trials: list[TrialRecord] = []

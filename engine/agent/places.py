@@ -61,6 +61,9 @@ class PlaceGraph:
     values: str = "likely"
     #: in "expected" values, the actions still to go after reaching a place with no known way on
     stranded: float = 60.0
+    #: optimism under uncertainty (0: off): an action never taken from a place is assumed
+    #: to lead to a place this many actions from the goal
+    optimism: float = 0.0
     _recent: dict = field(default_factory=dict)
     _version: int = 0
     _steps: dict = field(default_factory=dict)
@@ -242,7 +245,12 @@ class PlaceGraph:
             for q, n in out.items():
                 into.setdefault(q, []).append((p, 1.0 + self.unreliability * -math.log(n / total)))
         dist = {t: 0.0 for t in targets}
-        heap = [(0.0, t) for t in sorted(targets)]
+        if self.optimism > 0:
+            seen = {a for (_, a) in self.edges}
+            for p in range(len(self)):
+                if p not in dist and any((p, a) not in self.edges for a in seen):
+                    dist[p] = 1.0 + self.optimism
+        heap = [(c, t) for t, c in sorted(dist.items())]
         heapq.heapify(heap)
         while heap:
             c, q = heapq.heappop(heap)
@@ -335,6 +343,10 @@ class PlaceGraph:
                     continue
                 out = self.edges.get((i, a))
                 if not out:
+                    if self.optimism > 0:
+                        acc = scores.setdefault(a, [0.0, 0.0])
+                        acc[0] += w * (1.0 + self.optimism)
+                        acc[1] += w
                     continue
                 total = sum(out.values())
                 if not any(q in dist for q in out):

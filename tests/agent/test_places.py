@@ -73,3 +73,28 @@ def test_expected_values_weigh_every_outcome_of_an_action():
     # the likely path (Dijkstra at 1 - log p a step) takes the gamble: 1 + log 2 < 2
     pg, (pa, pb, pc, pd) = graph("likely")
     assert abs(pg.steps_to({pb})[pa] - (1 + math.log(2))) < 1e-9
+
+
+def test_optimism_tries_an_action_never_taken_where_the_known_way_is_longer():
+    """a -left-> b -forward-> c -forward-> d (goal), and a -right-> nowhere known yet: without
+    optimism the known way leads (3 actions); with an untried action assumed to lead 1
+    action from the goal, forward from a (never taken) costs 2 and is tried first. Where the
+    known way is shorter than the optimism, it still leads."""
+    scenes = sbl_lang.loads(
+        """
+        scene a: red(size=1000, x=20, y=40).
+        scene b: red(size=3000, x=80, y=45).
+        scene c: red(size=9000, x=80, y=60).
+        scene d: green(size=2000, x=80, y=45).
+        """
+    ).scenes
+    actions = ("forward", "left", "right")
+    for optimism, expected in ((0.0, "left"), (1.0, "forward"), (5.0, "left")):
+        pg = PlaceGraph(radius=0.1, optimism=optimism)
+        pg.add(scenes["a"], "left", scenes["b"])
+        pg.add(scenes["b"], "forward", scenes["c"])
+        pg.add(scenes["c"], "forward", scenes["d"])
+        pg.add(scenes["a"], "right", scenes["a"])
+        pd = pg.place_of(scenes["d"], create=False)
+        action, _ = pg.best_action(scenes["a"], {pd}, actions)
+        assert action == expected, (optimism, action)
