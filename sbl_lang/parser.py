@@ -8,6 +8,7 @@ parsing at several thousand rules a second.
 from __future__ import annotations
 
 import math
+import sys
 import threading
 from importlib import resources
 from pathlib import Path
@@ -86,11 +87,23 @@ def _number_text(s: str, where: Any) -> T.Number:
     v = _convert(s)
     if v is not None:
         return v
-    if "." in s or "e" in s or "E" in s:
-        _error(f"the number {_clip(s)} is too large (numbers must be finite)", where)
+    if "." in s or "e" in s or "E" in s or len(s.lstrip("+-")) <= _MAX_DIGITS:
+        _error(
+            f"the number {_clip(s)} is too large (numbers must be finite, "
+            f"at most {_LARGEST_TEXT} in size)",
+            where,
+        )
     else:
         _error(f"the number {_clip(s)} has too many digits ({len(s)})", where)
     return 0
+
+
+#: the largest integer the language takes: the largest float, so that every number of the
+#: language is also a float (a probability, a tolerance, a percept the engine measures)
+_LARGEST = int(sys.float_info.max)
+_LARGEST_TEXT = f"{sys.float_info.max:.2g}"
+#: more digits than Python converts (sys.get_int_max_str_digits)
+_MAX_DIGITS = 4300
 
 
 def _convert(s: str) -> T.Number | None:
@@ -99,9 +112,10 @@ def _convert(s: str) -> T.Number | None:
         v = float(s)
         return None if math.isinf(v) else v
     try:
-        return int(s)
-    except ValueError:  # more digits than Python converts (sys.get_int_max_str_digits)
+        n = int(s)
+    except ValueError:
         return None
+    return n if -_LARGEST <= n <= _LARGEST else None
 
 
 def _clip(s: str, n: int = 24) -> str:

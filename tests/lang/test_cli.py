@@ -92,6 +92,17 @@ def test_unreadable_files_get_one_line_and_exit_2(
         assert lines[0].startswith(f"{path}:") and words in lines[0]
 
 
+def test_an_integer_beyond_floats_is_located_not_a_traceback(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """issue 37 D1: a probability of 401 digits raised OverflowError in check and fmt."""
+    p = write(tmp_path, "huge.sbl", "transition a -> f -> b 1" + "0" * 400 + ".\n")
+    for argv in (["check", str(p)], ["fmt", str(p)], ["fmt", "--check", str(p)]):
+        code, out, err = run(capsys, *argv)
+        assert code == 2 and out == ""
+        assert err.startswith(f"{p}:1:24: error: the number 1000") and "too large" in err
+
+
 def test_a_byte_order_mark_is_not_an_error(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     p = write(tmp_path, "bom.sbl", b"\xef\xbb\xbf" + GOOD.encode())
     assert run(capsys, "check", str(p))[0] == 0

@@ -107,6 +107,10 @@ def test_duplicate_names_are_per_kind() -> None:
         ("scene s: red.x(size=1).", "object name 'red.x'"),
         ("transition a -> f -> b 0.7, c 0.6.", "add up to 1.3"),
         ("model: x " + "7" * 5000 + ".", "too many digits"),
+        # issue 37 D1: an integer beyond a float's range, where a float is wanted or not
+        ("transition a -> f -> b 1" + "0" * 400 + ".", "is too large"),
+        ("scene s: red(size=-1" + "0" * 400 + ").", "is too large"),
+        ("rule R: (a, <, 1" + "0" * 400 + ") -> f -> (a, <).", "is too large"),
         ("at step 2.5: flip camera.", "whole number"),
         ("rule R: (a.b.c, <, 1) -> f -> (a, <).", "more than one '.'"),
         (
@@ -144,3 +148,23 @@ def test_line_numbers_count_newlines_only() -> None:
         loads(text)
     assert (line, col) == (2, 20)
     assert info.value.first.text_line.startswith("rule F2")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "scene s: red(size=\u0663).",  # ARABIC-INDIC DIGIT THREE
+        "rule R: (a, <, \u0663) -> f -> (a, <).",
+        "rule R: (a, <, 1\uff10) -> f -> (a, <).",  # FULLWIDTH DIGIT ZERO
+        "transition a -> f -> b 0.\u0665.",
+    ],
+)
+def test_only_ascii_digits_make_numbers(text: str) -> None:
+    """issue 37: Python's int() and the regex \\d read any Unicode digit; the language does not."""
+    found = errors_of(text)
+    assert found and all(line == 1 for line, _, _ in found), found
+
+
+def test_the_largest_float_is_still_a_number() -> None:
+    big = int(1.7976931348623157e308)
+    assert loads(f"scene s: red(size={big}).").scenes["s"].percepts[0].attrs == (("size", big),)
