@@ -186,7 +186,13 @@ class Session:
     # ------------------------------------------------------------------ statements
     def _statement(self, final: bool) -> None:
         text = "\n".join(self.pending)
-        state, result = _state(text, self.source)
+        parsed: list[tuple[str, Any]] = []
+        # the parse is guarded too: an exception of the parser is one message, not the end
+        self._guarded(lambda: parsed.append(_state(text, self.source)), text)
+        if not parsed:  # reported; the statement is dropped
+            self.pending = []
+            return
+        state, result = parsed[0]
         if state == "incomplete" and not final:
             return
         start = self.pending_start

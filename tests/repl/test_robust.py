@@ -45,3 +45,24 @@ def test_any_lines_give_results_or_located_errors(lines: list[str]) -> None:
         assert re.match(r"^[^:\s]+(:\d+){2}: error: \S", err), err  # FILE:LINE:COL: error: ...
     if not t.session.quit:  # the session went on: the last command ran
         assert t.out.rstrip().endswith("abstract") or t.session.learner is not learner
+
+
+def test_a_statement_the_parser_fails_on_is_one_message(monkeypatch) -> None:
+    """issue 37 D2: statements were parsed outside the error guard, so an exception of the
+    parser other than SblError (an OverflowError on a 401-digit probability) ended the REPL."""
+    import sbl_lang
+
+    def broken(text, source=None):
+        raise OverflowError("int too large to convert to float")
+
+    monkeypatch.setattr(sbl_lang, "loads", broken)
+    t = run("rule F9: (a, %, 0) -> f -> (a, <).\n:help")
+    assert t.failures == 1 and "internal error (OverflowError" in t.err, t.err
+    assert ":rules" in t.out  # the session went on to the next line
+    assert t.session.pending == []
+
+
+def test_a_huge_probability_is_a_located_error_and_the_session_goes_on() -> None:
+    t = run("transition a -> f -> b 1" + "0" * 400 + ".\n:help")
+    assert t.failures == 1 and "<repl>:1:24: error: the number 1000" in t.err, t.err
+    assert ":rules" in t.out
