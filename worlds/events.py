@@ -28,6 +28,7 @@ then check the names against what they know (:meth:`check` of each world).
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -255,6 +256,8 @@ class _Words:
         w = self.words[self.i]
         if isinstance(w, bool) or not isinstance(w, (int, float)):
             raise self.fail(f"expected {what} (a number), not '{_show(w)}'")
+        if not finite(w):
+            raise self.fail(f"expected {what} (a finite number), not '{_show(w)}'")
         self.i += 1
         return w
 
@@ -262,7 +265,7 @@ class _Words:
         if not self.more():
             raise self.fail(f"expected {what} after '{text_of(self.event)}'", len(self.words) - 1)
         w = self.words[self.i]
-        if not isinstance(w, Vector) or len(w.items) != n:
+        if not isinstance(w, Vector) or len(w.items) != n or not all(map(finite, w.items)):
             raise self.fail(f"expected {what}, not '{_show(w)}'")
         self.i += 1
         return tuple(float(x) for x in w.items)
@@ -272,6 +275,14 @@ class _Words:
             raise self.fail(
                 f"unexpected '{_show(self.words[self.i])}' at the end of '{text_of(self.event)}'"
             )
+
+
+def finite(v: float) -> bool:
+    """Is v a number a float holds? (Parsed numbers are; an int built in code may not be.)"""
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
 
 
 def parse(event: Event) -> Fault:

@@ -18,7 +18,7 @@ import sbl_lang
 from sbl_lang.errors import Diagnostic, SblSyntaxError, diagnostic_at
 from sbl_lang.terms import Document, Field, Record, Span, Text, Vector, Word
 
-from .events import suggest
+from .events import finite, suggest
 
 #: the built-in default world, shipped as package data
 DEFAULT_WORLD = "water_maze.sbl"
@@ -154,6 +154,9 @@ def number(
         src.error(f"'{f.key}' takes one number", _where(f))
         raise Bad
     v = f.values[0]
+    if not finite(v):
+        src.error(f"'{f.key}' must be a finite number", _where(f))
+        raise Bad
     _range(v, f, src, low, high, above, whole)
     return float(v)
 
@@ -182,12 +185,18 @@ def numbers(f: Field, n: int, src: Source) -> tuple[float, ...]:
     if len(vals) != n or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in vals):
         src.error(f"'{f.key}' takes {n} numbers", _where(f))
         raise Bad
+    if not all(map(finite, vals)):
+        src.error(f"'{f.key}' must be a finite number", _where(f))
+        raise Bad
     return tuple(float(v) for v in vals)
 
 
 def vector(f: Field, n: int, src: Source, what: str) -> tuple[float, ...]:
     if len(f.values) != 1 or not isinstance(f.values[0], Vector) or len(f.values[0].items) != n:
         src.error(f"'{f.key}' takes {what}", _where(f))
+        raise Bad
+    if not all(map(finite, f.values[0].items)):
+        src.error(f"'{f.key}' takes {what}, finite numbers", _where(f))
         raise Bad
     return tuple(float(x) for x in f.values[0].items)
 

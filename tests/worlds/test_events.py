@@ -192,3 +192,19 @@ def test_command_reads_an_event_in_the_language():
     assert (ev.clock, ev.at) == ("trial", 4)
     with pytest.raises(sbl_lang.SblError):
         command("move platform to (12, 36")
+
+
+def test_an_event_built_in_code_with_a_number_beyond_floats_is_an_event_error():
+    """issue 37 D3: parsed numbers fit a float; an event built in code may not, and says so."""
+    from sbl_lang.terms import Event, Vector, Word
+
+    def words(*ws):
+        return tuple(Word(w) if isinstance(w, str) else w for w in ws)
+
+    for ws in (
+        words("move", "platform", "to", Vector((10**400, 1))),
+        words("move", "robot", "to", Vector((1, 2, 10**400))),
+        words("add", "sensor", "c", "constant", 10**400),
+    ):
+        with pytest.raises(EventError, match="finite|expected"):
+            E.parse(Event("step", 1, ws))

@@ -181,3 +181,38 @@ def test_a_world_file_needs_a_header_and_a_kind(tmp_path):
 def test_the_language_s_own_errors_come_through_located(tmp_path):
     out = _error(tmp_path, HEADER + "arena: size (48, 48)\n")
     assert out.startswith(f"{tmp_path / 'bad.sbl'}:2:")
+
+
+HUGE = "1" + "0" * 400  # beyond a float
+
+
+@pytest.mark.parametrize("command", [["world"], ["run", "--steps", "1"], ["repl", "--world"]])
+def test_a_number_beyond_floats_in_a_world_file_is_located(tmp_path, capsys, monkeypatch, command):
+    """issue 37 D3: 'robot: noise 1000...' raised OverflowError in sbl world, run and repl."""
+    import io
+
+    from engine.cli import main
+
+    path = tmp_path / "w.sbl"
+    path.write_text(f"{HEADER}robot: noise {HUGE}.\n", encoding="utf-8")
+    monkeypatch.setattr("sys.stdin", io.StringIO(""))
+    code = main([*command, str(path)])
+    out, err = capsys.readouterr()
+    assert code == 2 and "Traceback" not in out + err
+    assert err.startswith(f"{path}:2:14: error: the number 1000"), err
+
+
+def test_the_readers_take_only_numbers_a_float_holds():
+    """A world document built in code (not parsed) may hold any int; the readers say so."""
+    from sbl_lang.terms import Field, Vector
+    from worlds.script import Bad, Source, number, numbers, vector
+
+    src = Source("world w: arena.\n", "w.sbl")
+    for read in (lambda f: number(f, src, high=1), lambda f: number(f, src), lambda f: numbers(f, 1, src)):
+        with pytest.raises(Bad):
+            read(Field("noise", (10**400,)))
+    with pytest.raises(Bad):
+        vector(Field("start", (Vector((10**400, 1)),)), 2, src, "(X, Y)")
+    assert [d.message for d in src.errors] == ["'noise' must be a finite number"] * 3 + [
+        "'start' takes (X, Y), finite numbers"
+    ]
