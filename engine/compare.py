@@ -31,8 +31,10 @@ class Tolerances:
         self.values: dict[str, float] = dict(DEFAULT_TOLERANCES if values is None else values)
         self.default = default
         for k, v in list(self.values.items()) + [("default", default)]:
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or v < 0 or math.isnan(v):
-                raise ValueError(f"the tolerance of {k} must be a number of at least 0, not {v!r}")
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not _finite(v) or v < 0:
+                raise ValueError(
+                    f"the tolerance of {k} must be a finite number of at least 0, not {_clip(v)}"
+                )
 
     def __getitem__(self, attr: str) -> float:
         return self.values.get(attr, self.default)
@@ -46,6 +48,18 @@ class Tolerances:
             and self.values == other.values
             and self.default == other.default
         )
+
+
+def _finite(v: float) -> bool:
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # an int beyond a float
+        return False
+
+
+def _clip(v: object) -> str:
+    text = repr(v)
+    return text if len(text) <= 24 else text[:21] + "..."
 
 
 def attr_key(name: str) -> tuple[int, str]:

@@ -305,16 +305,21 @@ def loads(text: str, source: str | None = None) -> Learner:
             if len(f.values) != 1 or not isinstance(f.values[0], (int, float)) or f.values[0] < 0:
                 raise rd.fail(f"tolerance {f.key} needs one number of at least 0", f)
             tol_values[f.key] = f.values[0]
+    # checked here, located, before LearnerConfig's own checks (which raise ValueError)
+    fail_limit = rd.number(head, "fail_limit")
+    if fail_limit < 1:
+        raise rd.fail("fail_limit must be at least 1", head.get("fail_limit"))
+    max_causes = rd.number(head, "max_causes", required=False)
+    if max_causes is not None and max_causes < 1:
+        raise rd.fail("max_causes must be at least 1", head.get("max_causes"))
     cfg = LearnerConfig(
         tolerances=tol_values,
         default_tolerance=rd.number(head, "default_tolerance", whole=False),
-        fail_limit=rd.number(head, "fail_limit"),
+        fail_limit=fail_limit,
         revise_advice=rd.yes(head, "revise_advice"),
         create_when_general=rd.yes(head, "create_when_general"),
-        max_causes=rd.number(head, "max_causes", required=False),
+        max_causes=max_causes,
     )
-    if cfg.fail_limit < 1:
-        raise rd.fail("fail_limit must be at least 1", head.get("fail_limit"))
     learner = Learner(cfg)
     learner.step = rd.number(head, "step")
     model = learner.model

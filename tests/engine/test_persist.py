@@ -89,6 +89,16 @@ def test_config_and_tolerances_are_saved():
      "default_tolerance 0.\nwall north: colour red."), (2, 1), "no 'wall' statements"),
     (("model: format 1, step x, fail_limit 3, revise_advice no, create_when_general yes, "
      "default_tolerance 0."), (1, 18), "'step' of 'model' needs one whole number"),
+    # issue 37 D4: fail_limit 0 raised LearnerConfig's ValueError before this located check
+    (("model: format 1, step 0, fail_limit 0, revise_advice no, create_when_general yes, "
+     "default_tolerance 0."), (1, 26), "fail_limit must be at least 1"),
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0, max_causes 0."), (1, 104), "max_causes must be at least 1"),
+    # and a tolerance beyond a float an OverflowError (now the language's own error)
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 0.\ntolerance: size 1" + "0" * 400 + "."), (2, 17), "is too large"),
+    (("model: format 1, step 0, fail_limit 3, revise_advice no, create_when_general yes, "
+     "default_tolerance 1" + "0" * 400 + "."), (1, 101), "is too large"),
 ])
 def test_not_a_saved_model_is_a_located_error(text, where, message):
     with pytest.raises(SblSyntaxError) as e:
@@ -108,3 +118,14 @@ def test_same_inputs_give_identical_text_run_after_run(tmp_path):
                         "-q"], check=True, env=env, cwd=ROOT, capture_output=True)
         outs.append(out.read_text())
     assert outs[0] == outs[1] == walkthrough().dumps()
+
+
+@pytest.mark.parametrize("values, default", [({"size": 10**400}, 0), ({}, 10**400),
+                                             ({"x": float("inf")}, 0), ({}, float("nan"))],
+                         ids=["huge size", "huge default", "infinite x", "nan default"])
+def test_tolerances_beyond_floats_are_a_value_error(values, default):
+    """issue 37 D4: Tolerances built in code with an int beyond a float raised OverflowError."""
+    from engine.compare import Tolerances
+
+    with pytest.raises(ValueError, match="a finite number of at least 0"):
+        Tolerances(values, default)
