@@ -12,7 +12,7 @@ from sbl_lang.terms import Event, Percept, Scene
 from . import events as E
 from . import vision
 from .arena_script import check_fault
-from .base import Clocked
+from .base import Clocked, check_seed
 from .camera import Camera, NoiseBank
 from .colours import COLOUR_NAMES
 from .overhead import draw_overhead
@@ -107,6 +107,7 @@ class ArenaWorld(Clocked):
         A seed makes a fresh generator; without one the world keeps its
         generator (or makes one from the operating system's entropy).
         """
+        check_seed(seed)
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
         self.physics = ArenaPhysics(self.spec)  # a fresh space: nothing carries over
@@ -267,6 +268,8 @@ class ArenaWorld(Clocked):
         self._trajectory.append([(float(pose[0]), float(pose[1]))])
 
     def _check_pose(self, pose: Pose) -> None:
+        if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
+            raise ValueError(f"a pose is three finite numbers (x, y, heading), not {tuple(pose)}")
         why = disc_inside(self.spec, pose[0], pose[1], self.spec.robot.radius)
         if why:
             raise ValueError(f"the robot cannot be there: {why}")

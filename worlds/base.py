@@ -30,7 +30,8 @@ class World(Protocol):
     read (SPEC §3.1; engine/agent/body.py): ``image``, the (width, height) that
     locations refer to, and ``measured``, whether percepts are noisy
     measurements. An action the world does not offer now raises ValueError; a bad
-    event raises :class:`worlds.events.EventError` (a ValueError).
+    event raises :class:`worlds.events.EventError` (a ValueError). A seed is None or a
+    whole number of 0 or more; any other raises ValueError (:func:`check_seed`).
     """
 
     name: str
@@ -67,6 +68,15 @@ class World(Protocol):
     def render(self, mode: str) -> np.ndarray: ...
 
     def describe_state(self) -> str: ...
+
+
+def check_seed(seed: object) -> None:
+    """A seed of ``reset`` is None or a whole number of 0 or more (numpy's generator takes no
+    other); anything else is a ValueError that names it."""
+    if seed is None:
+        return
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"a seed is a whole number of 0 or more, not {seed!r}")
 
 
 class Clocked:

@@ -23,6 +23,7 @@ import numpy as np
 import sbl_lang
 from sbl_lang.terms import Field, Percept, Record, Scene, Text, Transition, Vector, Word
 
+from .base import check_seed
 from .scripted import ScriptedWorld
 
 IMAGE = (160, 120)
@@ -45,6 +46,7 @@ def generate_text(
     n = states if states is not None else max(24, 2 * actions + 4)
     if n < 2 * ((actions + 1) // 2) + 2:
         raise ValueError(f"{actions} actions need at least {2 * ((actions + 1) // 2) + 2} states")
+    check_seed(seed)
     rng = np.random.default_rng(seed)
     offsets = [((k // 2) + 1) * (1 if k % 2 == 0 else -1) for k in range(actions)]
     centres = rng.integers(0, n, size=objects)

@@ -15,7 +15,7 @@ import numpy as np
 from sbl_lang.terms import Event, Percept, Scene
 
 from . import events as E
-from .base import Clocked
+from .base import Clocked, check_seed
 from .scripted_script import ScriptedSpec, check_fault
 from .sensors import Uniforms, percept, scalar_value
 from .spec import SensorSpec
@@ -115,6 +115,7 @@ class ScriptedWorld(Clocked):
         return self._scene
 
     def reset(self, seed: int | None = None) -> Scene:
+        check_seed(seed)
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
             self._uniform = Uniforms(self._rng)

@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
+import re
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from sbl_lang.errors import SblError
 
@@ -24,9 +27,48 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # A value that starts with '-' and a digit is a value, not an option ('--pose
+        # -100,-100,0'); argparse before 3.13 took only '-1' and '-1.5' so. No option of
+        # ours looks like a negative number.
+        self._negative_number_matcher = re.compile(r"^-\.?[0-9]")
+
     def error(self, message: str) -> None:  # one line, exit 2, no traceback
         self.print_usage(sys.stderr)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+# ---- argument types: checked at the edge, a one-line message and exit 2 (through argparse)
+
+_ASCII_WHOLE = re.compile(r"[0-9]+")
+_ASCII_NUMBER = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def seed_arg(text: str) -> int:
+    """``--seed S``: a whole number of 0 or more, in ASCII digits (numpy takes no other)."""
+    if not _ASCII_WHOLE.fullmatch(text.strip()):
+        raise argparse.ArgumentTypeError(f"a seed is a whole number of 0 or more, not '{text}'")
+    return int(text)
+
+
+def path_arg(text: str) -> str:
+    """A file or folder to write: an empty one is refused rather than ignored or read as '.'."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a path, not an empty one")
+    return text
+
+
+def finite_number(text: str) -> float:
+    """A finite number in ASCII digits; ValueError otherwise (float() also takes '٣', 'inf',
+    'nan', '1_0' and '1e999')."""
+    t = text.strip()
+    if not _ASCII_NUMBER.fullmatch(t):
+        raise ValueError(f"'{text}' is not a number")
+    v = float(t)
+    if not math.isfinite(v):
+        raise ValueError(f"'{text}' is not a finite number")
+    return v
 
 
 def build_parser() -> argparse.ArgumentParser:

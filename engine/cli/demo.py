@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from engine.cli import path_arg, seed_arg
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -23,8 +25,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
         epilog="example: sbl demo --seed 2 --out my-demo",
     )
-    p.add_argument("--out", default="sbl-demo", metavar="DIR", help="output folder (default: sbl-demo)")
-    p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the run (default 1)")
+    p.add_argument("--out", type=path_arg, default="sbl-demo", metavar="DIR",
+                   help="output folder (default: sbl-demo)")
+    p.add_argument("--seed", type=seed_arg, default=1, metavar="S",
+                   help="seed of the run (default 1)")
     p.add_argument("--trials", type=int, default=9, metavar="N", help="number of trials (default 9)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from engine.cli import seed_arg
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -37,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--world", metavar="WORLD",
                    help="live in WORLD (an arena script or a scripted world; 'arena' is the "
                         "built-in water maze): enables :step, :run, :fault, :camera")
-    p.add_argument("--seed", type=int, default=0, metavar="S",
+    p.add_argument("--seed", type=seed_arg, default=0, metavar="S",
                    help="seed of the world and the agent (default 0)")
     p.add_argument("--width", type=int, metavar="N",
                    help="wrap explanations at N columns (0: do not wrap; default: the terminal's "

@@ -10,6 +10,7 @@ import argparse
 from collections import Counter
 from typing import Any
 
+from engine.cli import path_arg
 from sbl_lang import load, read_source
 from sbl_lang.errors import SblSyntaxError, diagnostic_at
 from sbl_lang.terms import Goal, Record, Rule, Scene, SceneRef, Sequence
@@ -33,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("files", nargs="+", metavar="FILE", help="files with scenes and examples")
     p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
-    p.add_argument("--save", metavar="OUT", help="write the learned model to OUT")
+    p.add_argument("--save", type=path_arg, metavar="OUT", help="write the learned model to OUT")
     p.add_argument(
         "--tolerance", metavar="ATTR=VALUE", action="append", default=[],
         help="tolerance of an attribute for '=' and '<' (repeatable), e.g. --tolerance size=50",
@@ -43,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _tolerances(items: list[str]) -> dict[str, float]:
-    from engine.cli import UsageError
+    from engine.cli import UsageError, finite_number
 
     out: dict[str, float] = {}
     for item in items:
@@ -52,10 +53,10 @@ def _tolerances(items: list[str]) -> dict[str, float]:
         if not sep or not attr or not attr.replace("_", "a").isalnum():
             raise UsageError(f"--tolerance takes ATTR=VALUE (e.g. size=50), not '{item}'")
         try:
-            v = float(value)
-        except ValueError:
-            raise UsageError(f"--tolerance {attr}: '{value}' is not a number") from None
-        if not v >= 0 or v == float("inf"):
+            v = finite_number(value)
+        except ValueError as e:
+            raise UsageError(f"--tolerance {attr}: {e}") from None
+        if not v >= 0:
             raise UsageError(f"--tolerance {attr}: the tolerance must be a number of at least 0")
         out[attr] = int(v) if v.is_integer() else v
     return out

@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from engine.cli import path_arg, seed_arg
+
 DEFAULT_TRIALS = 9
 DEFAULT_STEPS = 500
 
@@ -45,15 +47,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     length.add_argument("--trials", type=_positive, metavar="N",
                         help=f"run N trials (default: {DEFAULT_TRIALS} when the world has a goal, "
                              f"else --steps {DEFAULT_STEPS})")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the run (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, metavar="S",
+                   help="seed of the run (default 0)")
     p.add_argument("--advice", nargs="+", default=[], metavar="FILE", help="advice files to load")
     p.add_argument("--goal", nargs="+", default=[], metavar="FILE",
                    help="goal scenes to plan towards (goal statements), given before learning")
     p.add_argument("--sequence", nargs="+", default=[], metavar="FILE",
                    help="plans, explorations, experiments and examples to execute first")
     p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
-    p.add_argument("--save", metavar="OUT", help="save the learned model to OUT")
-    p.add_argument("--out", metavar="DIR", help="folder for model, event log, trials.csv, pictures")
+    p.add_argument("--save", type=path_arg, metavar="OUT", help="save the learned model to OUT")
+    p.add_argument("--out", type=path_arg, metavar="DIR",
+                   help="folder for model, event log, trials.csv, pictures")
     p.add_argument("--given", choices=("odometry",), metavar="WHAT",
                    help="beyond the paper, opt-in: 'odometry' hands the agent each action's nominal "
                         "motion and the camera's geometry (engine/given/); default: given nothing")
@@ -229,8 +233,8 @@ def run(args: argparse.Namespace) -> int:
     load_goals(args.goal, learner)
     sequences = load_sequences(args.sequence, world)
     try:
-        out = prepare_output(args.out) if args.out else None
-        save = check_writable_file(args.save) if args.save else None
+        out = prepare_output(args.out) if args.out is not None else None
+        save = check_writable_file(args.save) if args.save is not None else None
     except OutputError as e:
         raise UsageError(str(e)) from None
     has_goal = world.reset(seed=args.seed) is not None and world.oracle() is not None

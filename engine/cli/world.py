@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from engine.cli import UsageError
+from engine.cli import UsageError, finite_number, path_arg, seed_arg
 
 POSE_FRAME = (
     "The pose frame: inches from the south-west corner of the box, x east (to the right in "
@@ -22,7 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
             "Reset WORLD (an arena script or a scripted world; the built-in water maze when "
             "omitted), print the scene the robot perceives as a 'scene' statement, then do each "
             "action of --do and print the scene after it. The IR range is the 'range' percept. "
-            "--camera and --overhead write PNG pictures of the last state. " + POSE_FRAME
+            "--camera and --overhead write pictures of the last state, each in the format its "
+            "file's extension names (.png, .jpg ...). " + POSE_FRAME
         ),
         epilog=("example: sbl world --do forward,forward,left --camera cam.png --overhead top.png"),
     )
@@ -30,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "world", nargs="?", metavar="WORLD", help="a world file (default: the built-in water maze)"
     )
     p.add_argument(
-        "--seed", type=int, default=0, help="the seed of the world's generator (default 0)"
+        "--seed", type=seed_arg, default=0, help="the seed of the world's generator (default 0)"
     )
     p.add_argument(
         "--pose",
@@ -43,12 +44,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--do", metavar="ACTION,ACTION,...", default="", help="actions to take, in order"
     )
     p.add_argument(
-        "--camera", metavar="PNG", help="write what the camera sees last to this PNG file"
+        "--camera", type=picture_arg, metavar="PNG",
+        help="write what the camera sees last to this picture file, in the format its extension "
+        f"names ({', '.join(PICTURE_FORMATS)})",
     )
     p.add_argument(
         "--overhead",
+        type=picture_arg,
         metavar="PNG",
-        help="write the arena from above (walls, hidden platform, trajectory) to this PNG file",
+        help="write the arena from above (walls, hidden platform, trajectory) to this picture file",
     )
     p.set_defaults(func=run)
 
@@ -58,20 +62,43 @@ def _pose(text: str) -> tuple[float, float, float]:
     if len(parts) != 3:
         raise UsageError(f"--pose takes X,Y,HEADING (three numbers), not '{text}'")
     try:
-        x, y, h = (float(t) for t in parts)
+        x, y, h = (finite_number(t) for t in parts)
     except ValueError:
-        raise UsageError(f"--pose takes X,Y,HEADING (three numbers), not '{text}'") from None
+        raise UsageError(f"--pose takes X,Y,HEADING (three finite numbers), not '{text}'") from None
     return (x, y, h)
 
 
+#: the picture formats --camera and --overhead write, by the file's extension (opencv's encoders)
+PICTURE_FORMATS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+
+
+def picture_arg(text: str) -> str:
+    """A picture file to write: not empty, and its extension names a format we write."""
+    from pathlib import Path
+
+    path_arg(text)
+    ext = Path(text).suffix.lower()
+    if ext not in PICTURE_FORMATS:
+        said = f"'{ext}'" if ext else "no extension"
+        raise argparse.ArgumentTypeError(
+            f"'{text}' has {said}; a picture is written in the format its extension names: "
+            + ", ".join(PICTURE_FORMATS)
+        )
+    return text
+
+
 def _write_png(path: str, image, what: str) -> None:
+    """Write the picture in the format its extension names (PNG for .png, JPEG for .jpg ...)."""
+    from pathlib import Path
+
     import cv2
 
     from sbl_lang.files import write_bytes_atomic
 
-    ok, data = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
-    if not ok:  # pragma: no cover - PNG encoding of a uint8 image does not fail
-        raise UsageError(f"could not encode the {what} picture")
+    ext = Path(path).suffix.lower()
+    ok, data = cv2.imencode(ext, cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+    if not ok:  # pragma: no cover - opencv encodes a uint8 image in each of PICTURE_FORMATS
+        raise UsageError(f"could not encode the {what} picture as {ext}")
     try:
         write_bytes_atomic(path, data.tobytes())
     except OSError as e:

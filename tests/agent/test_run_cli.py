@@ -226,3 +226,25 @@ def test_homing_settings_reach_the_agent(tmp_path, capsys):
     assert "home" not in vias and "explore" in vias
     assert [homing_setting(t) for t in ("sweep=150", "tried_by_homing=true", "rings=4,8", "arrive=2.5")] == [
         ("sweep", 150), ("tried_by_homing", True), ("rings", (4.0, 8.0)), ("arrive", 2.5)]
+
+
+@pytest.mark.parametrize("flag", ["--out", "--save"])
+def test_an_empty_output_path_is_refused(flag, capsys):
+    """issue 37: '--out ""' and '--save ""' were silently ignored."""
+    with pytest.raises(SystemExit) as e:
+        main(["run", MAZE, "--steps", "5", flag, ""])
+    assert e.value.code == 2
+    assert f"argument {flag}: expected a path, not an empty one" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["run", "demo", "repl", "world"])
+@pytest.mark.parametrize("seed", ["-1", "1.5", "\u0663"])
+def test_a_seed_that_is_not_a_whole_number_of_0_or_more_is_refused(command, seed, capsys):
+    """issue 37 D6: 'sbl world --seed -1' ended in numpy's traceback ('expected non-negative
+    integer'); int() also read the Arabic-Indic digit three as 3."""
+    with pytest.raises(SystemExit) as e:
+        main([command, "--seed", seed])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "Traceback" not in err
+    assert err.splitlines()[-1] == (f"sbl {command}: error: argument --seed: a seed is a whole "
+                                    f"number of 0 or more, not '{seed}'")

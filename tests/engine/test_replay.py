@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from engine import Learner
 from engine.cli import main
 
@@ -73,7 +75,8 @@ def test_a_model_that_is_not_a_saved_model(tmp_path, capsys):
 
 
 def test_bad_tolerance_is_one_line_exit_2(capsys):
-    for bad in ("size", "size=-1", "size=big", "=3"):
+    for bad in ("size", "size=-1", "size=big", "=3", "size=inf", "size=1e999", "size=nan",
+                "size=\u0663"):
         assert main(["replay", EXAMPLE, "--tolerance", bad]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("sbl replay: error: --tolerance")
@@ -88,3 +91,10 @@ def test_tolerance_flag_changes_what_is_learned(tmp_path, capsys):
     # with y differences of 6 and 4 within tolerance, no y rule is created at step 1
     assert [r.name for r in m.rules(action="forward")][:2] == ["F1", "F2"]
     assert m.rule("F2").feature == "red.size"
+
+
+def test_an_empty_save_path_is_refused(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["replay", EXAMPLE, "--save", ""])
+    assert e.value.code == 2
+    assert "argument --save: expected a path, not an empty one" in capsys.readouterr().err

@@ -115,3 +115,65 @@ def test_the_command_runs_as_a_program_without_a_traceback(tmp_path):
     )
     assert proc.returncode == 2 and "unknown action 'jump'" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        # issue 37 D6, D7 and the smaller ones: checked at the edge, one line, exit 2
+        (["--seed", "-1"], "argument --seed: a seed is a whole number of 0 or more, not '-1'"),
+        (["--seed", "\u0663"], "argument --seed: a seed is a whole number of 0 or more"),
+        (["--pose", "10,10,nan"],
+         "--pose takes X,Y,HEADING (three finite numbers), not '10,10,nan'"),
+        (["--pose", "10,inf,0"], "three finite numbers"),
+        (["--pose", "1e999,10,0"], "three finite numbers"),
+        (["--pose", "\u0661\u0660,10,0"], "three finite numbers"),
+        (["--camera", ""], "argument --camera: expected a path, not an empty one"),
+        (["--overhead", ""], "argument --overhead: expected a path, not an empty one"),
+    ],
+)
+def test_bad_numbers_and_paths_are_refused_at_the_edge(capsys, argv, message):
+    try:
+        code = main(["world", *argv])
+    except SystemExit as e:  # argparse's own error: usage line and message, exit 2
+        code = e.code
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err, err
+    errors = [ln for ln in err.splitlines() if "error:" in ln]  # after argparse's usage lines
+    assert len(errors) == 1 and message in errors[0], err
+
+
+def test_a_negative_pose_is_a_value_not_an_option(capsys):
+    """issue 37: '--pose -100,-100,0' was read as an unknown option ('expected one argument')."""
+    code, _, err = run(capsys, "--pose", "-100,-100,0")
+    assert code == 2 and "--pose: the robot cannot be there: (-100, -100) is not inside" in err
+    code, out, _ = run(capsys, "--pose", "10,10,-90")
+    assert code == 0 and "heading=270" in out
+
+
+@pytest.mark.parametrize("pose", [(10, 10, float("nan")), (float("inf"), 10, 0), (10, float("-inf"), 0)])
+def test_the_arena_refuses_a_pose_that_is_not_finite(pose):
+    """issue 37 D7: a NaN heading reached the physics ('cannot convert float NaN to integer')."""
+    w = load_world(None)
+    w.reset(seed=0)
+    with pytest.raises(ValueError, match="three finite numbers"):
+        w.set_pose(pose)
+
+
+@pytest.mark.parametrize("name, magic", [("cam.jpg", b"\xff\xd8\xff"), ("cam.JPEG", b"\xff\xd8\xff"),
+                                         ("cam.bmp", b"BM"), ("cam.png", b"\x89PNG")])
+def test_a_picture_is_written_in_the_format_its_extension_names(capsys, tmp_path, name, magic):
+    """issue 37: '--camera x.jpg' wrote PNG bytes."""
+    code, _, err = run(capsys, "--camera", str(tmp_path / name), "--overhead", str(tmp_path / ("top" + name)))
+    assert code == 0, err
+    assert (tmp_path / name).read_bytes().startswith(magic)
+    assert (tmp_path / ("top" + name)).read_bytes().startswith(magic)
+
+
+@pytest.mark.parametrize("name", ["cam.gif", "cam", "cam.png.txt"])
+def test_a_picture_of_another_extension_is_refused(capsys, tmp_path, name):
+    with pytest.raises(SystemExit) as e:
+        main(["world", "--camera", str(tmp_path / name)])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "a picture is written in the format its extension names" in err
+    assert not list(tmp_path.iterdir())

@@ -118,3 +118,13 @@ def test_a_reset_forgets_the_physics_of_earlier_runs_too():
     used.set_pose((20.0, 2.5, 200.0))
     used.act("forward")
     assert used.pose == fresh.pose
+
+
+@pytest.mark.parametrize("name", list(WORLDS))
+@pytest.mark.parametrize("seed", [-1, 1.5, True, "3"])
+def test_a_seed_is_a_whole_number_of_0_or_more(name, seed):
+    """issue 37 D6: a negative seed ended in numpy's traceback; the world names the value."""
+    w = WORLDS[name]()
+    with pytest.raises(ValueError, match=f"not {seed!r}"):
+        w.reset(seed=seed)
+    assert isinstance(w.reset(seed=np.int64(5)), Scene)
