@@ -69,8 +69,15 @@ def _located(message: str, path: str, term: Any) -> SblSyntaxError:
 
 def run(args: argparse.Namespace) -> int:
     from engine import Learner, ModelError
+    from engine.cli import UsageError
+    from engine.experiments import OutputError, check_writable_file
 
     cli_tol = _tolerances(args.tolerance)
+    if args.save is not None:  # a folder, a missing folder, a read-only one: said before the replay
+        try:
+            check_writable_file(args.save)
+        except OutputError as e:
+            raise UsageError(f"--save {e}") from None
     docs = [(path, load(path)) for path in args.files]
     learner = Learner.load(args.model) if args.model else Learner()
 
@@ -137,8 +144,12 @@ def run(args: argparse.Namespace) -> int:
     counts = Counter(r.status for r in learner.model)
     summary = ", ".join(f"{counts[s]} {s}" for s in ("active", "advice", "rejected", "trace",
                                                       "abstract") if counts[s])
-    if args.save:
-        learner.save(args.save)
+    if args.save is not None:
+        try:
+            learner.save(args.save)
+        except OSError as e:  # the folder changed since the check; nothing half written is left
+            why = e.strerror or e
+            raise UsageError(f"--save {args.save}: cannot write there ({why})") from None
         print(f"saved {args.save}: step {learner.step}, {len(learner.model)} rules "
               f"({summary or 'none'})")
     else:

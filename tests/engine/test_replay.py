@@ -93,6 +93,53 @@ def test_tolerance_flag_changes_what_is_learned(tmp_path, capsys):
     assert m.rule("F2").feature == "red.size"
 
 
+def _refused(capsys, save: str) -> str:
+    assert main(["replay", EXAMPLE, "-q", "--save", save]) == 2
+    out, err = capsys.readouterr()
+    assert "Traceback" not in out + err and out == ""  # refused before the replay
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+def test_save_to_a_folder_or_a_missing_folder_is_refused_before_the_replay(tmp_path, capsys):
+    """issue 37 D5: '--save /' and a missing folder ended in a traceback after the replay."""
+    assert _refused(capsys, "/") == "sbl replay: error: --save /: is a folder, not a file"
+    assert _refused(capsys, str(tmp_path)) == (
+        f"sbl replay: error: --save {tmp_path}: is a folder, not a file")
+    missing = tmp_path / "no" / "m.sbl"
+    assert _refused(capsys, str(missing)) == (
+        f"sbl replay: error: --save {missing}: the folder {missing.parent} does not exist")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_save_to_a_read_only_folder_is_refused(tmp_path, capsys, monkeypatch):
+    import tempfile
+
+    def read_only(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkstemp", read_only)  # a read-only folder (root writes anyway)
+    out = tmp_path / "m.sbl"
+    assert _refused(capsys, str(out)) == (
+        f"sbl replay: error: --save {out}: cannot write there (Permission denied)")
+
+
+def test_a_save_that_fails_at_the_end_is_one_message_and_leaves_nothing(
+        tmp_path, capsys, monkeypatch):
+    import os
+
+    def fails(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", fails)
+    assert main(["replay", EXAMPLE, "-q", "--save", str(tmp_path / "m.sbl")]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == (f"sbl replay: error: --save {tmp_path / 'm.sbl'}: cannot write there "
+                           "(No space left on device)")
+    assert list(tmp_path.iterdir()) == []  # no temporary file left
+
+
 def test_an_empty_save_path_is_refused(capsys):
     with pytest.raises(SystemExit) as e:
         main(["replay", EXAMPLE, "--save", ""])
