@@ -29,11 +29,22 @@ class OutputError(ValueError):
     """An output folder that cannot be written."""
 
 
+#: the files a run writes in its output folder (and ``trial_NN.png``, one a trial)
+OUTPUT_FILES = ("model.sbl", "events.jsonl", "trials.csv", "actions.png")
+
+
 def prepare_output(path: str | Path) -> Path:
-    """Make sure ``path`` is a folder we can write in, before the run starts."""
+    """Make sure ``path`` is a folder we can write in, before the run starts, and that no
+    file the run writes there is in the way (a folder of that name, say)."""
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise OutputError(f"{p}: exists and is not a folder")
+    if p.is_dir():
+        for f in [p / n for n in OUTPUT_FILES] + sorted(p.glob("trial_*.png")):
+            if f.is_dir():
+                raise OutputError(f"{f}: is a folder, not a file")
+            if f.exists() and not f.is_file():
+                raise OutputError(f"{f}: is not a regular file")
     try:
         p.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(prefix=".sbl-probe-", dir=p)
@@ -79,15 +90,23 @@ class EventLog:
             self._f.write(json.dumps(record, sort_keys=True, separators=(",", ":")) + "\n")
 
     def close(self) -> None:
+        """Rename the log into place; on failure the temporary file goes and OSError is raised."""
         if self._f is not None and self._tmp is not None and self.path is not None:
-            self._f.close()
-            os.chmod(self._tmp, 0o644)
-            os.replace(self._tmp, self.path)
+            try:
+                self._f.close()
+                os.chmod(self._tmp, 0o644)
+                os.replace(self._tmp, self.path)
+            except OSError:
+                self.discard()
+                raise
             self._f = None
 
     def discard(self) -> None:
         if self._f is not None and self._tmp is not None:
-            self._f.close()
+            try:
+                self._f.close()
+            except OSError:
+                pass
             try:
                 os.unlink(self._tmp)
             except OSError:
@@ -137,7 +156,11 @@ def run(
     progress: Callable[[StepRecord], None] | None = None,
     on_trial: Callable[[TrialRecord], None] | None = None,
 ) -> RunResult:
-    """Run the agent and write what it learned. Ctrl-C stops the run and still saves."""
+    """Run the agent and write what it learned. Ctrl-C stops the run and still saves.
+
+    A file that cannot be written (the disk full, the folder changed during the run) does
+    not keep the others from being written; :class:`OutputError` says which failed, after.
+    """
     with stop_on_ctrl_c() as stop_asked:
 
         def step(rec: StepRecord) -> None:
@@ -187,14 +210,19 @@ def _run(
     on_trial: Callable[[TrialRecord], None] | None,
 ) -> RunResult:
     files: list[Path] = []
+    failed: list[str] = []
     overhead = "overhead" in getattr(world, "render_modes", ())
     interrupted = False
 
     def trial_done(rec: TrialRecord) -> None:
         if out is not None and overhead:
             p = out / f"trial_{rec.trial:02d}.png"
-            write_bytes_atomic(p, png_bytes(world.render("overhead")))
-            files.append(p)
+            try:
+                write_bytes_atomic(p, png_bytes(world.render("overhead")))
+            except OSError as e:  # a picture that cannot be written does not stop the run
+                failed.append(f"cannot write {p} ({e.strerror or e})")
+            else:
+                files.append(p)
         if on_trial:
             on_trial(rec)
 
@@ -223,17 +251,36 @@ def _run(
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        text = agent.learner.dumps()
-        targets = [p for p in (save, out / "model.sbl" if out is not None else None) if p is not None]
-        for p in targets:
-            write_atomic(p, text)
-            files.append(p)
-        if log is not None:
-            log.close()
-            if log.path is not None:
-                files.append(log.path)
-        if out is not None:
-            p = out / "trials.csv"
-            write_atomic(p, trials_csv(agent.trials))
-            files.append(p)
+        failed += _write_outputs(agent, out, save, log, files)
+    if failed:  # every other file is written; the ones that failed left no temporary file
+        raise OutputError("; ".join(failed) + "; the run's other files are written")
     return RunResult(agent.trials, agent.summary(), files, interrupted)
+
+
+def _write_outputs(agent: Agent, out: Path | None, save: Path | None, log: EventLog | None,
+                   files: list[Path]) -> list[str]:
+    """Write the model, the event log and trials.csv, each on its own: one that cannot be
+    written does not keep the others from being written. The failures, said in words."""
+    failed: list[str] = []
+
+    def attempt(p: Path, write: Callable[[], None]) -> None:
+        try:
+            write()
+        except OSError as e:
+            failed.append(f"cannot write {p} ({e.strerror or e})")
+        else:
+            files.append(p)
+
+    text = agent.learner.dumps()
+    for p in (save, out / "model.sbl" if out is not None else None):
+        if p is not None:
+            attempt(p, lambda p=p: write_atomic(p, text))
+    if log is not None:
+        if log.path is not None:
+            attempt(log.path, log.close)
+        else:
+            log.close()
+    if out is not None:
+        p = out / "trials.csv"
+        attempt(p, lambda: write_atomic(p, trials_csv(agent.trials)))
+    return failed

@@ -99,10 +99,16 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         result = run_agent(agent, world, trials=args.trials, out=out, log=log, progress=on_step, on_trial=on_trial)
+    except OutputError as e:  # a file that could not be written after all; the rest are
+        raise UsageError(str(e)) from None
     finally:
         bar.close()
     if result.trials:
-        actions_plot(result.trials, out / "actions.png")
+        try:
+            actions_plot(result.trials, out / "actions.png")
+        except OSError as e:
+            raise UsageError(f"cannot write {out / 'actions.png'} ({e.strerror or e}); the run's "
+                             "other files are written") from None
     print(trial_table(result.trials))
     print_summary(result.summary)
     print(f"pictures and files in {out}/: trial_01.png ... (overhead paths), actions.png, model.sbl, "

@@ -273,6 +273,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = run_agent(agent, world, steps=steps, trials=trials, out=out, save=save, log=log,
                            progress=on_step, on_trial=on_trial)
+    except OutputError as e:  # a file that could not be written after all; the rest are
+        raise UsageError(str(e)) from None
     finally:
         bar.close()
     print(f"{world.name}: {'interrupted after' if result.interrupted else 'ran'} "
@@ -287,7 +289,10 @@ def run(args: argparse.Namespace) -> int:
             p = Path("sbl-interrupted.sbl")
             from sbl_lang.files import write_atomic
 
-            write_atomic(p, learner.dumps())
+            try:
+                write_atomic(p, learner.dumps())
+            except OSError as e:
+                raise UsageError(f"interrupted, and cannot write {p} ({e.strerror or e})") from None
             print(f"wrote {p}")
         print("interrupted: what was learned so far is saved", file=sys.stderr)
         return 130

@@ -228,6 +228,40 @@ def test_homing_settings_reach_the_agent(tmp_path, capsys):
         ("sweep", 150), ("tried_by_homing", True), ("rings", (4.0, 8.0)), ("arrive", 2.5)]
 
 
+@pytest.mark.parametrize("name", ["model.sbl", "events.jsonl", "trials.csv", "trial_01.png"])
+def test_an_output_file_that_is_a_folder_is_refused_before_the_run(name, tmp_path, capsys):
+    """issue 37 D8: 'mkdir -p D/model.sbl; sbl run --out D' ran, then ended in a traceback, no
+    trials.csv and the event log's temporary file left behind."""
+    out = tmp_path / "D"
+    (out / name).mkdir(parents=True)
+    code, stdout, err = _run(["run", MAZE, "--steps", "5", "--out", str(out), "-q"], capsys)
+    assert code == 2 and stdout == "" and "Traceback" not in err
+    assert err.strip() == f"sbl run: error: {out / name}: is a folder, not a file", err
+    assert sorted(p.name for p in out.iterdir()) == [name]  # nothing written, nothing left
+
+
+def test_a_write_that_fails_after_the_run_is_one_message_and_the_rest_is_written(
+        tmp_path, capsys, monkeypatch):
+    """The folder changed during the run (or the disk filled): the other files are still
+    written, no temporary file is left, and the failure is one message with exit 2."""
+    import sbl_lang.files
+
+    real = sbl_lang.files.write_atomic
+
+    def failing(path, text):
+        if str(path).endswith("model.sbl"):
+            raise OSError(28, "No space left on device")
+        real(path, text)
+
+    monkeypatch.setattr("engine.experiments.write_atomic", failing)
+    out = tmp_path / "D"
+    code, _, err = _run(["run", MAZE, "--steps", "5", "--out", str(out), "-q"], capsys)
+    assert code == 2 and "Traceback" not in err
+    assert err.strip() == (f"sbl run: error: cannot write {out / 'model.sbl'} (No space left on "
+                           "device); the run's other files are written"), err
+    assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "trials.csv"]
+
+
 @pytest.mark.parametrize("flag", ["--out", "--save"])
 def test_an_empty_output_path_is_refused(flag, capsys):
     """issue 37: '--out ""' and '--save ""' were silently ignored."""
