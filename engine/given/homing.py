@@ -43,6 +43,7 @@ the filter stays unsure, so the goal scenes lead until the rules are relearned.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
@@ -754,12 +755,28 @@ class Homing:
 
 
 _TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+#: numbers in ASCII digits: int() and float() also read '٣', '1_0', 'inf' and 'nan'
+_WHOLE = re.compile(r"[0-9]+")
+_REAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
+#: settings that are shares of a whole, from 0 to 1
+_SHARES = frozenset(("guess", "corner_fresh", "corner_lost"))
+#: settings that must be more than 0 (inches within which a point counts as reached)
+_POSITIVE = frozenset(("arrive",))
+
+
+def _read(kind: type, text: str) -> int | float:
+    t = text.strip()
+    if not (_WHOLE if kind is int else _REAL).fullmatch(t):
+        raise ValueError(text)
+    return kind(t)
 
 
 def setting_from_text(name: str, text: str) -> Any:
     """A HomingConfig field's value from text, by the type of its default: true or false (also
     yes/no, on/off, 1/0), a whole number, a number, or numbers separated by commas (``rings``,
-    ``ring_points``); numbers are 0 or more. Never evaluated; ValueError says what is wrong."""
+    ``ring_points``); numbers are finite, in ASCII digits and 0 or more, shares at most 1,
+    ``arrive`` and the radii of ``rings`` more than 0, each ring at least 1 point. Never
+    evaluated; ValueError says what is wrong."""
     known = {f.name: f.default for f in fields(HomingConfig) if f.default is not MISSING}
     if name not in known:
         raise ValueError(f"no homing setting named '{name}' (the settings: {', '.join(sorted(known))})")
@@ -771,11 +788,9 @@ def setting_from_text(name: str, text: str) -> Any:
             return value.lower() in _TRUE
         if isinstance(default, tuple):
             kind = type(default[0]) if default else float
-            parts = tuple(kind(v) for v in value.split(",") if v.strip())
-            if not all(x >= 0 for x in parts):
-                raise ValueError
-            return parts
-        number = type(default)(value)
+            number: Any = tuple(_read(kind, v) for v in value.split(",") if v.strip())
+        else:
+            number = _read(type(default), value)
     except ValueError:
         if isinstance(default, bool):
             what = "true or false"
@@ -783,15 +798,47 @@ def setting_from_text(name: str, text: str) -> Any:
             whole = bool(default) and isinstance(default[0], int)
             what = f"{'whole numbers' if whole else 'numbers'} of 0 or more, separated by commas"
         else:
-            what = f"{'a whole number' if isinstance(default, int) else 'a number'} of 0 or more"
+            kind_of = "a whole number" if isinstance(default, int) else "a finite number"
+            what = f"{kind_of} of 0 or more"
         raise ValueError(f"{name} must be {what}, not '{value}'") from None
-    if not number >= 0:  # also refuses nan
-        raise ValueError(f"{name} must be 0 or more, not {value}")
+    _check_value(name, number, value)
     return number
 
 
+def _check_value(name: str, v: Any, shown: str | None = None) -> None:
+    """The range of one setting's value; ValueError names the setting and the value."""
+    if shown is None:
+        shown = ",".join(map(str, v)) if isinstance(v, tuple) else str(v)
+    if isinstance(v, bool):
+        return
+    if isinstance(v, tuple):
+        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in v):
+            raise ValueError(f"{name} must be finite numbers, not {shown}")
+        if not all(x >= 0 for x in v):
+            raise ValueError(f"{name} must be numbers of 0 or more, not {shown}")
+        if name == "rings" and not all(x > 0 for x in v):
+            raise ValueError(f"rings must be radii of more than 0 inches, not {shown}")
+        if name == "ring_points" and not all(x >= 1 for x in v):
+            raise ValueError("ring_points must be whole numbers of 1 or more (points on each "
+                             f"ring), not {shown}")
+        return
+    if not isinstance(v, (int, float)):
+        return  # a nested configuration (localise, metric), checked by its own type
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite number, not {shown}")
+    if not v >= 0:
+        raise ValueError(f"{name} must be 0 or more, not {shown}")
+    if name in _SHARES and v > 1:
+        raise ValueError(f"{name} is a share, from 0 to 1, not {shown}")
+    if name in _POSITIVE and v == 0:
+        raise ValueError(f"{name} must be more than 0, not {shown}")
+
+
 def check_settings(settings: Mapping[str, Any]) -> None:
-    """Settings that each parse but do not go together: ValueError says which."""
+    """Settings out of range (when made in code, not by :func:`setting_from_text`), or that
+    each parse but do not go together: ValueError says which."""
+    for name, v in settings.items():
+        _check_value(name, v)
     rings = settings.get("rings", HomingConfig.rings)
     points = settings.get("ring_points", HomingConfig.ring_points)
     if len(rings) != len(points):

@@ -466,3 +466,16 @@ def test_split_streams_let_two_filters_act_alike_until_one_steers():
 def test_streams_must_be_one_or_split():
     with pytest.raises(ValueError, match="streams must be one of one, split, not 'two'"):
         OdometryConfig(streams="two")
+
+
+def test_settings_made_in_code_are_checked_for_range_too():
+    """issue 37: check_settings took ring_points (0, 0) or an infinite arrive made in code."""
+    from engine.given.homing import check_settings
+
+    for bad, words in [({"ring_points": (0, 0)}, "ring_points must be whole numbers of 1 or more"),
+                       ({"arrive": float("inf")}, "arrive must be a finite number"),
+                       ({"rings": (float("nan"), 8.0)}, "rings must be finite numbers"),
+                       ({"corner_fresh": 2.0}, "corner_fresh is a share")]:
+        with pytest.raises(ValueError, match=words):
+            check_settings(bad)
+    check_settings({"rings": (4.0,), "ring_points": (6,), "arrive": 2.0, "guess": 1.0})
