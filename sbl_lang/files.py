@@ -32,48 +32,43 @@ def read_source(path: str | Path) -> str:
         raise _fail(path, "permission denied") from None
     except OSError as e:
         raise _fail(path, f"cannot be read ({e.strerror or e})") from None
-    if not data.strip():
-        raise _fail(path, "is empty")
     if b"\x00" in data:
         raise _fail(path, "is a binary file, not text in the sbl language")
     try:
-        return data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped
+        text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped
     except UnicodeDecodeError as e:
         raise _fail(path, f"is not UTF-8 text (byte {e.start} cannot be decoded)") from None
+    if not text.strip():  # nothing but blanks, after the mark if there is one
+        raise _fail(path, "is empty")
+    return text
 
 
 def write_atomic(path: str | Path, text: str) -> None:
-    """Write text to path through a temporary file and a rename."""
-    p = Path(path)
-    directory = p.parent if str(p.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        if p.exists():
-            os.chmod(tmp, p.stat().st_mode & 0o777)
-        else:
-            os.chmod(tmp, 0o644)
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Write text to path (UTF-8, newlines as given) through a temporary file and a rename."""
+    _write(path, text.encode("utf-8"))
 
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:
     """Binary twin of :func:`write_atomic` (PNG renders, plots)."""
-    p = Path(path)
+    _write(path, data)
+
+
+def _write(path: str | Path, data: bytes) -> None:
+    """The temporary file goes beside the file finally written: a symlink is followed (its
+    target is replaced, the link stays), and a new file gets mode 0644, an old one keeps its own."""
+    p = Path(os.path.realpath(path)) if os.path.islink(path) else Path(path)
     directory = p.parent if str(p.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
-        os.chmod(tmp, 0o644)
+            f.flush()
+            os.fsync(f.fileno())
+        try:
+            mode = p.stat().st_mode & 0o777
+        except FileNotFoundError:
+            mode = 0o644
+        os.chmod(tmp, mode)
         os.replace(tmp, p)
     except BaseException:
         try:

@@ -72,6 +72,8 @@ def test_check_reports_every_error_of_every_file(
         ("binary.sbl", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", "binary"),
         ("empty.sbl", "", "is empty"),
         ("blank.sbl", "  \n\n", "is empty"),
+        ("bom_only.sbl", b"\xef\xbb\xbf", "is empty"),  # issue 37: passed 'sbl check'
+        ("bom_blank.sbl", b"\xef\xbb\xbf \n", "is empty"),
         ("latin1.sbl", "scene caf\xe9: red.\n".encode("latin-1"), "not UTF-8"),
         ("/dev/zero", "device", "not a regular file"),
     ],
