@@ -141,26 +141,52 @@ def _is_terminator(work: str, i: int) -> bool:
 
 
 def statement_start(work: str, pos: int) -> int:
-    """Just after the '.' that ends the statement before pos (0 for the first)."""
-    i = work.rfind(".", 0, pos)
-    while i >= 0:
-        if _is_terminator(work, i) and not _in_comment(work, i):
-            return i + 1
-        i = work.rfind(".", 0, i)
-    return 0
+    """Just after the '.' that ends the statement before pos (0 for the first).
+
+    Line by line backwards, each line's comment found once: linear in what it passes over,
+    however many '.'s a comment holds.
+    """
+    hi = pos
+    while True:
+        line_start = work.rfind("\n", 0, hi) + 1
+        limit = min(hi, _comment_start(work, line_start, hi))
+        i = work.rfind(".", line_start, limit)
+        while i >= 0:
+            if _is_terminator(work, i):
+                return i + 1
+            i = work.rfind(".", line_start, i)
+        if line_start == 0:
+            return 0
+        hi = line_start - 1  # the line before, without its newline
 
 
 def statement_end(work: str, pos: int) -> int | None:
-    """Just after the '.' that ends the statement holding pos, if there is one."""
-    i = work.find(".", pos)
-    while i >= 0:
-        if _is_terminator(work, i) and not _in_comment(work, i):
-            return i + 1
-        i = work.find(".", i + 1)
+    """Just after the '.' that ends the statement holding pos, if there is one (linear too)."""
+    lo = pos
+    line_start = work.rfind("\n", 0, pos) + 1
+    while lo <= len(work):
+        line_end = work.find("\n", lo)
+        if line_end < 0:
+            line_end = len(work)
+        limit = min(line_end, _comment_start(work, line_start, line_end))
+        i = work.find(".", lo, limit)
+        while i >= 0:
+            if _is_terminator(work, i):
+                return i + 1
+            i = work.find(".", i + 1, limit)
+        lo = line_start = line_end + 1
     return None
 
 
-def _in_comment(work: str, i: int) -> bool:
-    line_start = work.rfind("\n", 0, i) + 1
-    line = work[line_start:i]
-    return "#" in line or line.lstrip().startswith("%")
+#: a line whose first character that is not blank is '%': a comment line
+_PERCENT_LINE = re.compile(r"[^\S\n]*%")
+
+
+def _comment_start(work: str, line_start: int, end: int) -> int:
+    """Where a comment begins on the line from line_start, looking no further than end (end
+    when none does): a '%' as the line's first character that is not blank, or a '#'."""
+    m = _PERCENT_LINE.match(work, line_start, end)
+    if m is not None:
+        return m.end() - 1
+    hash_at = work.find("#", line_start, end)
+    return end if hash_at < 0 else hash_at
