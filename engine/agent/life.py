@@ -99,7 +99,7 @@ class AgentConfig:
     similarity: Similarity = field(default_factory=Similarity)
     forget_moved: bool = True
     give_ups_conclude: bool = True
-    place_optimism: float = 0.0
+    place_optimism: float = 6.0
     streams: str = "one"
 
     def __post_init__(self) -> None:
