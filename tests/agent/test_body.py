@@ -109,3 +109,36 @@ def test_the_sbl_agents_modules_import_no_extension_and_read_no_motions_or_lens(
         mods, attrs = _imports_and_reads(path)
         assert not any("given" in m for m in mods), (path.name, mods)
         assert not {"motions", "lens"} & attrs, path.name
+
+
+DARK = """
+world dark: scripted, title "a room that goes dark", image (160, 120).
+scene lit: red(size=2000, x=80, y=40), range(value=150).
+scene dark: .
+scene near: red(size=6000, x=80, y=50), range(value=200).
+transition lit -> forward -> near.
+transition near -> backward -> lit.
+transition lit -> left -> dark.
+transition dark -> right -> lit.
+actions: forward, backward, left, right.
+start: state lit.
+state near: goal.
+at step 30: remove action left.
+"""
+
+
+def test_an_empty_scene_and_an_action_taken_away_leave_the_agent_running(tmp_path):
+    """A scene with no objects (the lights out) and a fault that takes an action away: the
+    agent keeps running, the log says what happened, and no learned rule is lost to it."""
+    path = tmp_path / "dark.sbl"
+    path.write_text(DARK, encoding="utf-8")
+    world = load_world(str(path))
+    log: list[dict] = []
+    agent = Agent(Strict(world), config=AgentConfig(seed=4), log=log.append)
+    agent.run_steps(30)
+    names = {r.name for r in agent.learner.model}
+    agent.run_steps(60)
+    assert agent.actions_taken >= 90 - 10  # a trial ending on the goal may cut the last one short
+    assert "left" not in world.actions
+    assert names <= {r.name for r in agent.learner.model}  # rules change status, none vanish
+    assert not any(r["kind"] == "action" and r["action"] == "left" and r["step"] > 30 for r in log)
