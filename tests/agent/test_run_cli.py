@@ -137,7 +137,13 @@ def test_ctrl_c_saves_what_was_learned_so_far_and_says_where(tmp_path):
     assert (out / "events.jsonl").exists() and not list(out.glob(".*tmp"))
 
 
-def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys):
+def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys, monkeypatch):
+    from engine.given import odometry
+
+    def refused(*args, **kw):
+        raise AssertionError("sbl demo must run the SBL agent, given nothing")
+
+    monkeypatch.setattr(odometry.OdometryAgent, "__init__", refused)
     out = tmp_path / "demo"
     code, stdout, err = _run(["demo", "--trials", "1", "--seed", "2", "--out", str(out), "-q"], capsys)
     assert code == 0, err
@@ -145,6 +151,9 @@ def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys):
     for name in ("trial_01.png", "actions.png", "model.sbl", "events.jsonl", "trials.csv"):
         assert (out / name).exists(), name
     sbl_lang.load(out / "model.sbl")
+    # the demo is the SBL agent, given nothing: no action of it homes or sweeps
+    vias = {json.loads(x).get("via") for x in (out / "events.jsonl").read_text().splitlines()}
+    assert vias & {"explore", "places", "rules"} and not vias & {"home", "sweep"}
 
 
 def test_goal_files_are_loaded_before_the_run_and_checked(tmp_path, capsys):
