@@ -43,7 +43,8 @@ in three parts:
 Abstract rules never predict (M1): they choose what is worth imagining, never
 what the imagination shows. A :class:`Plan` names the regression links and the
 rules that filled it in. :meth:`Planner.plan_any` is the greedy choice among
-several goals.
+several goals; :class:`engine.agent.oscillation.OscillationDetector` notices
+when the plans that follow go round in circles.
 
 Pure: it reads the learner's model and never changes it.
 """

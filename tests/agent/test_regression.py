@@ -1,13 +1,15 @@
 """The rules planner (SPEC M11, §3.1): goal regression over abstract rules, details from the
-active rules whose conditions hold, greedy search on imagined scenes.
+active rules whose conditions hold, greedy search on imagined scenes, oscillation detection.
 
-A small scripted world, written here:
+Two small scripted worlds, written here:
 
 - ``chain``: the goal (green in view) is reached only by two learned transitions: ``turn``
   brings red into view, and ``push`` makes green appear only while red is in view. The
   learner finds the second by a surprise (push with red out of view does nothing), whose
   split abstracts ``(red, %, 0) -> push -> (green, %)``; the planner must regress through it
   to its condition, a subgoal that ``turn`` reaches.
+- ``seesaw``: two goals, each undone by the action that reaches the other; a greedy choice
+  between them goes back and forth, which the detector reports.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import pytest
 import sbl_lang
 from engine import Learner
 from engine.agent.life import learner_config_for
+from engine.agent.oscillation import OscillationDetector
 from engine.agent.planner import Literal, PlanConfig, Planner, needed_transitions, nnf, to_dict
 from sbl_lang.printer import format_clause
 from sbl_lang.terms import Atom, Goal, Not, Or
@@ -42,6 +45,17 @@ state s2: goal.
 
 #: explored by hand: what each learns is spelled out in the test below
 EXPLORED = ["turn", "push", "push", "turn", "push", "turn", "push"]
+
+SEESAW = """
+world seesaw: scripted, title "two goals, each undone by reaching the other", image (160, 120).
+actions: push, pull.
+scene r: red(size=8000, x=80, y=40), blue(size=1000, x=80, y=80).
+scene b: red(size=1000, x=80, y=40), blue(size=8000, x=80, y=80).
+transition r -> pull -> b.
+transition b -> push -> r.
+start: state r.
+"""
+
 
 def world(tmp_path: Path, text: str):
     path = tmp_path / "w.sbl"
@@ -134,3 +148,54 @@ def test_a_disjunction_is_believed_by_the_part_that_held_when_its_rule_fired(tmp
     w.set_state("s2")
     after, used = planner.imagine(to_dict(w.scene), "push")
     assert after["red"]["size"] == pytest.approx(1000.0) and rule.name in used
+
+
+def test_oscillation_between_two_goals_is_detected(tmp_path: Path) -> None:
+    w = world(tmp_path, SEESAW)
+    learner, planner = learn(w, ["pull", "push", "push", "pull", "pull", "push"],
+                             PlanConfig(use_places=False))
+    goals = [goal("goal g1: red(size=8000, x=80, y=40), blue(size=1000, x=80, y=80)."),
+             goal("goal g2: red(size=1000, x=80, y=40), blue(size=8000, x=80, y=80).")]
+    detector = OscillationDetector(window=8, repeats=2)
+    scene = w.reset(seed=0)
+    chosen, events = [], []
+    for _ in range(8):
+        # greedy: of the goals not achieved here, the one whose plan ends nearest it
+        plan = planner.plan_any(scene, goals, w.actions)
+        assert plan is not None
+        chosen.append(plan.goal)
+        ev = detector.observe(plan.goal, plan.action, scene, plan.distance_now, step=w.step)
+        if ev is not None:
+            events.append(ev)
+        scene = w.act(plan.action)
+    assert chosen[:4] == ["g2", "g1", "g2", "g1"]
+    assert events, chosen
+    ev = events[0]
+    assert ev["kind"] == "oscillation" and ev["pattern"] == "goals"
+    assert sorted(ev["between"]) == ["g1", "g2"] and ev["step"] == 3
+    assert "g1" in ev["detail"] and "g2" in ev["detail"]
+
+
+def test_the_detector_is_quiet_while_the_plans_get_closer() -> None:
+    d = OscillationDetector(window=8, repeats=2)
+    # alternating goals whose distances keep falling: progress, not an oscillation
+    for i, t in enumerate(["a", "b", "a", "b", "a", "b"]):
+        assert d.observe(t, "go", f"s{i}", 5.0 - i) is None
+    # the same goal from new scenes, closer each time
+    for i in range(10):
+        assert d.observe("a", "forward", f"t{i}", 3.0 - 0.1 * i) is None
+
+
+def test_the_detector_reports_planned_actions_that_undo_each_other() -> None:
+    d = OscillationDetector(window=8, repeats=2)
+    seen = [d.observe("g", a, s, 2.0) for a, s in
+            [("left", "x"), ("right", "y"), ("left", "x"), ("right", "y"), ("left", "x")]]
+    assert seen[:4] == [None] * 4
+    ev = seen[4]
+    assert ev is not None and ev["pattern"] == "scenes" and ev["goal"] == "g"
+    assert ev["actions"] == ["left", "right", "left", "right", "left"]
+    # reported once: the detector starts afresh
+    assert d.observe("g", "right", "y", 2.0) is None and d.reported == 1
+    # a blocked action that changes nothing, planned again and again, is one too
+    d.reset()
+    assert [d.observe("g", "backward", "wall", 1.5) for _ in range(3)][-1]["pattern"] == "scenes"
