@@ -249,9 +249,12 @@ def _camera(session: Session, call: Call) -> None:
 
 @command("plan", ":plan [GOAL] [from SCENE]", "plan towards a goal scene with the learned rules",
          "Plan from the scene the robot sees now (or from SCENE, a stored or inline scene) to "
-         "the goal scene GOAL (a goal of the model; without it, the best one) by goal regression "
-         "over the abstract rules with a greedy look-ahead (M11). Prints the actions, the goal "
-         "distance now and after them, or says that no plan brings the goal closer.",
+         "the goal scene GOAL (a goal of the model, or a scene written inline like "
+         "{red(size=3500)}; without it, the best goal) by goal regression over the abstract rules, "
+         "the details imagined from the active rules whose conditions hold, with a greedy "
+         "look-ahead (M11). Prints the actions and the goal distance now and after them, the "
+         "scene imagined after each action, and the rules used by name; or says that no plan "
+         "brings the goal closer.",
          ":plan g1 from s3b", args=("goal", "option", "scene"))
 def _plan(session: Session, call: Call) -> None:
     from ..agent import Planner
@@ -277,8 +280,11 @@ def _plan(session: Session, call: Call) -> None:
                            call.end_column())
     goals = L.model.goals
     gl = session.agent.goals if session.agent is not None else GoalList(goals)
-    goal: Goal | None
-    if goal_word is not None:
+    goal: Goal | Scene | None
+    if goal_word is not None and goal_word.text.startswith("{"):
+        goal = scene_arg(session, call, goal_word)
+        goal_name = "the goal " + _scene_text(goal)
+    elif goal_word is not None:
         goal = gl.get(goal_word.text)
         if goal is None:
             names = [g.name for g in goals]
@@ -286,20 +292,43 @@ def _plan(session: Session, call: Call) -> None:
             raise CommandError(f"unknown goal '{goal_word.text}'"
                                f"{did_you_mean(goal_word.text, names)} (goals: {have})",
                                goal_word.column)
+        goal_name = goal.name
     else:
         goal = gl.best() or (goals[0] if goals else None)
         if goal is None:
             raise CommandError("no goal scene to plan to: add one, e.g. goal g1: red(size=3000).",
                                call.column)
+        goal_name = goal.name
     planner = session.agent.planner if session.agent is not None else Planner(L)
     actions = session.actions()
     plan = planner.plan(scene, goal, actions)
     if plan is None:
-        session.say(f"No plan brings {goal.name} closer from {where} (with {', '.join(actions)}).")
+        session.say(f"No plan brings {goal_name} closer from {where} (with {', '.join(actions)}).")
         return
-    session.say(f"Plan to {goal.name} from {where}: {', '.join(plan.actions)}; goal distance "
+    session.say(f"Plan to {goal_name} from {where}: {', '.join(plan.actions)}; goal distance "
                 f"{plan.distance_now:.3f} -> {plan.distance_after:.3f}. The next action is "
                 f"{plan.action}.")
+    if plan.subgoal == "places":
+        session.say("  on the place graph (the places learned from experience); no rules used")
+        return
+    for k, imagined in enumerate(plan.scenes, 1):
+        session.say(f"  imagined after {', '.join(plan.actions[:k])}: "
+                    f"{format_percepts(imagined.percepts)}")
+    model = L.model
+    abstract = [n for n in plan.links if n in model and model.rule(n).status == "abstract"]
+    general = [n for n in plan.links if n not in abstract]
+    links = []
+    if abstract:
+        links.append(", ".join(abstract) + " (abstract)")
+    if general:
+        links.append(", ".join(general) + " (never split)")
+    if links:
+        session.say("  regression over: " + "; ".join(links))
+    if plan.subgoal:
+        session.say(f"  subgoal first: {plan.subgoal}")
+    if plan.active:
+        session.say("  details from: " + ", ".join(plan.active)
+                    + " (the active rules whose predictions made the imagined scenes)")
 
 
 @command("scene", ":scene", "the scene the robot sees now, as a scene statement",

@@ -284,12 +284,39 @@ def test_plan_from_a_scene_without_a_world(walkthrough: Learner) -> None:
     t = run("goal near: red(size=3500, x=80, y=52).\n:plan near from s3b\n:plan\n"
             ":plan far from s3b\n:plan from s3b", walkthrough)
     out = t.out.splitlines()
-    assert out[1].startswith("Plan to near from s3b: forward")
-    assert "goal distance" in out[1]
+    plans = [ln for ln in out if ln.startswith("Plan to")]
+    assert out[1] == plans[0] and plans[0].startswith("Plan to near from s3b: forward")
+    assert "goal distance" in plans[0]
     errs = t.err.splitlines()
     assert errs[0].startswith("<repl>:3:6: error: no world to plan from")
     assert errs[1].startswith("<repl>:4:7: error: unknown goal 'far'")
-    assert out[2].startswith("Plan to near from s3b")  # without GOAL: the best goal scene
+    assert plans[1].startswith("Plan to near from s3b")  # without GOAL: the best goal scene
+
+
+def test_plan_names_the_rules_it_used(walkthrough: Learner) -> None:
+    t = run("goal near: red(size=3500, x=80, y=52).\n:plan near from s3b\n"
+            ":plan {red(size=3500, x=80, y=52)} from s3b", walkthrough)
+    assert t.failures == 0, t.err
+    out = t.out.splitlines()
+    first = out.index(next(ln for ln in out if ln.startswith("Plan to near")))
+    plan = out[first:out.index(next(ln for ln in out if ln.startswith("Plan to the goal {")))]
+    imagined = [ln for ln in plan if ln.startswith("  imagined after ")]
+    n = len(plan[0].split(": ", 1)[1].split(";")[0].split(", "))
+    assert len(imagined) == n and imagined[0].startswith("  imagined after forward: ")
+    links = next(ln for ln in plan if ln.startswith("  regression over: "))
+    details = next(ln for ln in plan if ln.startswith("  details from: "))
+    model = walkthrough.model
+    # the abstract rules regression went through, by name: F3.1.X, white leaving the view
+    named = [w.strip(",;") for w in links.split(": ", 1)[1].split()]
+    abstract = [w for w in named if w in model and model.rule(w).status == "abstract"]
+    assert "F3.1.X" in abstract and f"{', '.join(abstract)} (abstract)" in links
+    # the active rules whose predictions made the imagined scenes, by name
+    filled = details.split(": ", 1)[1].split(" (")[0].split(", ")
+    assert filled and all(model.rule(w).status == "active" for w in filled)
+    assert "F3.1.1" in filled  # (red, %, 0) & (white, %, 0) -> forward -> (red, >) | (white, %)
+    # an inline goal scene plans too
+    assert any(ln.startswith("Plan to the goal {red(size=3500, x=80, y=52)} from s3b: forward")
+               for ln in out)
 
 
 def test_graph_as_dot_and_png(walkthrough: Learner, tmp_path: Path) -> None:

@@ -77,7 +77,7 @@ def test_plan_from_the_world_scene(walkthrough_world) -> None:
             "goal wall: red(size=3500, x=80, y=52).\n:fault move robot to s3b\n:plan wall",
             world=walkthrough_world)
     assert t.failures == 0, t.err
-    plan = t.out.splitlines()[-1]
+    plan = next(ln for ln in t.out.splitlines() if ln.startswith("Plan to"))
     assert plan.startswith("Plan to wall from the scene seen now: forward")
 
 
