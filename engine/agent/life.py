@@ -40,6 +40,7 @@ from ..learner import Learner, LearnerConfig
 from .body import Body, Witness, describe_goal
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity
+from .oscillation import OscillationDetector, scene_key
 from .planner import PlanConfig, Planner
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations, IR readings
@@ -177,6 +178,12 @@ class Agent:
         # places measure locations over the image the sensors declare, as the planner does
         self.planner.places.width, self.planner.places.height = self.config.plan.width, self.config.plan.height
         self.planner.places.optimism = self.config.place_optimism
+        #: M11's oscillation between goals (and plans that undo each other), detected and
+        #: logged; the agent's response is the ``patience`` count's exploratory burst
+        self.oscillation = OscillationDetector(
+            window=2 * self.config.patience, repeats=2, margin=self.config.plan.margin,
+            key=lambda s: (("place", p) if (p := self.planner.places.place_of(s, create=False)) is not None
+                           else scene_key(s)))
         self._log = log or (lambda record: None)
         self.scene: Scene | None = None
         self.trials: list[TrialRecord] = []
@@ -251,6 +258,7 @@ class Agent:
         self.goals.tried.clear()
         self.goals.current = None
         self._reset_tracking()
+        self.oscillation.reset()
         self._trial_begun()
         return self.scene
 
@@ -314,10 +322,15 @@ class Agent:
                     plan = self.planner.plan(scene, target, actions, targets=self._targets(target))
                 if plan is not None:
                     self._progress(plan)
+                    seen = self.oscillation.observe(
+                        f"{target.name}/{plan.subgoal}" if plan.subgoal else target.name,
+                        plan.action, scene, plan.distance_now, step=self.body.step)
+                    if seen is not None:
+                        self.emit(seen)
                     self.via = "places" if plan.subgoal == "places" else "rules"
                     return plan.action, True, target.name
                 if self._stale > self.config.patience:
-                    self.emit({"kind": "oscillation", "goal": target.name,
+                    self.emit({"kind": "oscillation", "goal": target.name, "pattern": "stale",
                                "detail": f"{self._stale} planned actions without getting closer; "
                                          f"{self.config.burst} exploratory actions"})
                     self._stale = 0

@@ -199,3 +199,25 @@ def test_the_detector_reports_planned_actions_that_undo_each_other() -> None:
     # a blocked action that changes nothing, planned again and again, is one too
     d.reset()
     assert [d.observe("g", "backward", "wall", 1.5) for _ in range(3)][-1]["pattern"] == "scenes"
+
+
+def test_the_agent_logs_the_oscillations_its_detector_sees_without_changing_its_actions() -> None:
+    """The agent watches its planned steps (M11): in the grid maze with the rules planner alone
+    it meets plans that undo each other and goals that alternate, and logs them; watching is
+    pure, so the actions are the same as with a detector that never speaks."""
+    from engine.agent import Agent, AgentConfig
+    from worlds import load_world
+
+    def run(mute: bool):
+        w = load_world("examples/worlds/grid_maze.sbl")
+        log: list[dict] = []
+        agent = Agent(w, config=AgentConfig(seed=2, plan=PlanConfig(use_places=False)), log=log.append)
+        if mute:
+            agent.oscillation.observe = lambda *a, **k: None
+        agent.run_trials(4)
+        return [t.actions for t in agent.trials], log
+
+    actions, log = run(False)
+    patterns = {r.get("pattern") for r in log if r["kind"] == "oscillation"}
+    assert {"scenes", "goals"} & patterns, patterns
+    assert run(True)[0] == actions
