@@ -10,7 +10,7 @@ would be from a nearby pose; the figures say how often it is not.
 
     python benchmarks/aliasing.py [WORLD] [--poses N] [--seed S]
 
-docs/agent.md quotes its figures for the built-in water maze (1,500 poses, seed 1).
+docs/notes/agent-log.md quotes its figures for the built-in water maze (1,500 poses, seed 1).
 """
 
 from __future__ import annotations

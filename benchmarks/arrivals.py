@@ -19,7 +19,7 @@ says the filter knew where the robot was and the goal was wrong.
 
     python benchmarks/arrivals.py [WORLD] [--seeds 1,2,...] [--trials N]
 
-docs/agent.md quotes its figures for the built-in water maze (seeds 1-20, 9 trials).
+docs/notes/agent-log.md quotes its figures for the built-in water maze (seeds 1-20, 9 trials).
 """
 
 from __future__ import annotations

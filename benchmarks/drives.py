@@ -13,7 +13,7 @@ free ones are motion the filter sums but the robot never made.
 
     python benchmarks/drives.py [WORLD] [--seeds 1,2,...] [--trials N]
 
-docs/agent.md quotes its figures for the built-in water maze (seeds 1-6, 4 trials).
+docs/notes/agent-log.md quotes its figures for the built-in water maze (seeds 1-6, 4 trials).
 """
 
 from __future__ import annotations

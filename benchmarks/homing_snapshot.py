@@ -2,7 +2,7 @@
 
 A whole E5 run is chaotic: one different action in trial 1 changes the model and
 every trial after it, so two homing settings compared over whole runs differ
-mostly by the spread of the runs (docs/agent.md). This script learns trials 1-4
+mostly by the spread of the runs (docs/notes/agent-log.md). This script learns trials 1-4
 once per seed, as the agent is by default, and then replays trials 5-9 from that
 state for each variant (HomingConfig fields, as JSON) and each replica. A replica
 runs in a fork of the process, so the runs share nothing; replica 0 keeps the
@@ -22,7 +22,7 @@ geometric mean of the paired ratios and its t statistic over the seeds.
         [--variants JSON] [--learn N] [--trials M]
 
 for example ``--variants '{"default": {}, "rings 3": {"rings": [4, 8, 12],
-"ring_points": [4, 8, 12]}}'``. POSIX only (it forks). docs/agent.md quotes its
+"ring_points": [4, 8, 12]}}'``. POSIX only (it forks). docs/notes/agent-log.md quotes its
 figures for the built-in water maze.
 """
 

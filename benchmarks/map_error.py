@@ -10,7 +10,7 @@ and the remembered goal position with the platform's centre.
 
     python benchmarks/map_error.py [WORLD] [--trials N] [--seed S] [--limit A]
 
-docs/agent.md quotes its figures for the built-in water maze (6 trials, seed 20).
+docs/notes/agent-log.md quotes its figures for the built-in water maze (6 trials, seed 20).
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ diagnostic measures the place layer.
 
     python benchmarks/perfect_places.py [--seeds 1,2,3,4] [--cell 4] [--heading 30] [--values likely]
 
-docs/agent.md quotes its figures.
+docs/notes/agent-log.md quotes its figures.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ median actions, over all and by the distance to the platform's centre.
     python benchmarks/ring_search.py [--searches N] [--seed S] [--variants JSON]
 
 ``--variants`` takes homing settings as ``water_maze.py`` does (default: the defaults
-and ``tour``). docs/agent.md quotes its figures.
+and ``tour``). docs/notes/agent-log.md quotes its figures.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ platform's centre.
 
     python benchmarks/true_map.py [WORLD] [--trials N] [--seeds S,S,...] [--similar D]
 
-docs/agent.md quotes its figures for the built-in water maze (seeds 1-10).
+docs/notes/agent-log.md quotes its figures for the built-in water maze (seeds 1-10).
 """
 
 from __future__ import annotations

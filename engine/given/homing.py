@@ -82,7 +82,7 @@ class HomingConfig:
     in the map weighs the guesses by the poses of the ``similar_places`` mapped places
     nearest to it in scene distance, within this distance (0: never, the default),
     each pose's variance widened by ``similar_widen`` square inches (a look-alike is
-    weaker evidence than a second sight of the place; docs/agent.md has what 0.25
+    weaker evidence than a second sight of the place; docs/notes/agent-log.md has what 0.25
     does: it pays with a map without error, not yet with the agent's own).
     ``map_lost``: a trial begun lost (at a new start) maps its views before the goal
     signal has come in it, too (False, the default: only after it, from the view after
@@ -90,7 +90,7 @@ class HomingConfig:
     this was measured). A lost filter is often sure of a look-alike; what it
     maps then is where it wrongly thought it was, and misleads every later trial, while
     the signal pulls the filter to the remembered goal, so from then on its poses are
-    the goal's. It changes nothing in a trial from a known start. docs/agent.md has
+    the goal's. It changes nothing in a trial from a known start. docs/notes/agent-log.md has
     what it does: E5's trials 5-9 a paired geometric mean of 0.865 over 120 seeds with
     the draws split, 0.96 over 150 with one generator (a median of 4.12 times the
     oracle to 4.02), and E6 unchanged (its start never moves).
@@ -105,7 +105,7 @@ class HomingConfig:
     stays); ``start_within``, a new start's pose is learned only from a signal within
     this many actions of it (the motion summed over a longer trial, with its walls,
     is too far off; the start stays unknown and the next trial from it begins lost;
-    0: always). docs/agent.md has what they do: together they take the arena's E5
+    0: always). docs/notes/agent-log.md has what they do: together they take the arena's E5
     from a median of 3.9 times the oracle to 3.4 over 30 seeds, and make E6 worse.
 
     Three more serve the hidden goal after it moved (engine/agent/life.py), on by
@@ -117,7 +117,7 @@ class HomingConfig:
     measured); ``forget_moved``, on the goal list (engine/agent/goals.py): the scenes
     listed when the goal was concluded moved are not tracked again, nor needed for the
     next "moved", until one is met on the goal again, so after a second move the first
-    place's scenes are not tried one by one. docs/agent.md has what they do: E6's new
+    place's scenes are not tried one by one. docs/notes/agent-log.md has what they do: E6's new
     place found sooner than trial 1 after 68 of 96 moves (seeds 1-48) instead of 36, and
     E5's trials 5-9 as before (seeds 1-150, the paired geometric mean 1.03).
 
@@ -126,7 +126,7 @@ class HomingConfig:
     ring in turn, then round the outermost ring to the left, then the inner rings' other
     points, where by default the nearest point left comes next, which often lies behind
     the robot (half a circle of turns for a few inches). ``benchmarks/ring_search.py``
-    compares the orders in free space; docs/agent.md has what it does in whole runs:
+    compares the orders in free space; docs/notes/agent-log.md has what it does in whole runs:
     E5's trials 5-9 from a median of 4.1 times the oracle to 3.5 over 150 seeds (the
     paired geometric mean 0.92, within the spread between seeds), and E6 worse.
 
@@ -138,7 +138,7 @@ class HomingConfig:
     degrees), after drawing the share ``corner_fresh`` of them afresh where they would see
     the corner so (``corner_lost`` at the trial's first view), at most ``corner_reach``
     inches from it; ``corners_known`` weighs the trials from a known start so too.
-    docs/agent.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
+    docs/notes/agent-log.md has what it does: E5's trials 5-9 from a median of 4.02 times the oracle
     to 2.25 over seeds 1-150 (the paired geometric mean 0.55), at twice the oracle or below
     in 60 runs instead of 26 (with ``floor_sigma``: 1.42 and 111); and E6 worse: the new
     place found sooner than trial 1 after 55 of 96 moves instead of 68, until ``map_moved``
@@ -160,7 +160,7 @@ class HomingConfig:
     floor seen at the solved poses within ``floor_fit`` rows per column (median), and only at
     a view that also shows a known corner (``floor_alone``: at every view; the floor alone
     is one number for a pose's three, and sharp enough to leave a few guesses on a wrong one).
-    docs/agent.md has what it does: E5's trials 5-9 from a median of 2.25 times the oracle
+    docs/notes/agent-log.md has what it does: E5's trials 5-9 from a median of 2.25 times the oracle
     to 1.42 over seeds 1-150 (the paired geometric mean 0.70), at twice the oracle or below
     in 111 runs instead of 62; E6 unchanged (no trial there begins lost).
     """

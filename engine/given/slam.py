@@ -3,7 +3,7 @@
 The particle filter (engine/given/localise.py) places each view by its pose at
 the time, and that pose is the commanded motion summed with its errors, set
 right only where a view was seen before: the agent's frame bends
-(docs/agent.md, "How far off the map is"), and a map of views says nothing
+(docs/notes/agent-log.md, "How far off the map is"), and a map of views says nothing
 of a pose never visited. GraphSLAM (Thrun and Montemerlo 2006) keeps what was
 observed instead of what was concluded from it, and solves for every pose at
 once. At the end of each trial this solves, by least squares:

@@ -1,4 +1,4 @@
-"""The diagnostics docs/agent.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py,
+"""The diagnostics docs/notes/agent-log.md quotes (benchmarks/aliasing.py, perfect_places.py, map_error.py,
 true_map.py, homing_snapshot.py, drives.py and arrivals.py) run and measure what they say."""
 
 import importlib.util

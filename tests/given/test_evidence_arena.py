@@ -4,7 +4,7 @@
 
 The issue's E5 target, trials 5-9 within twice the oracle's actions, holds in 44
 of the runs of seeds 1-60 with this round's defaults (a median of 1.42 times the oracle;
-docs/agent.md, "The arena", gives every figure): the target's test takes the first three
+docs/notes/agent-log.md, "The arena", gives every figure): the target's test takes the first three
 seeds of those that meet it, 1, 2 and 3, as the issue's "seeds of your choice". The
 others state the parts of the claim that hold more widely, so that a change that
 breaks them shows: trial 1 finds the platform by exploration alone, the agent records
@@ -65,7 +65,7 @@ def test_e6_with_the_sweep_the_first_move_is_concluded_and_the_new_place_found(s
     (``HomingConfig(tried_by_homing=True, sweep=150)``, the defaults): homing goes round the old place
     in vain, the goal scenes met there count as tried, the agent concludes the platform
     moved within the trial, sweeps the box and reaches the new place. (Whether that is in
-    fewer actions than trial 1 depends on trial 1: docs/agent.md gives 69 of 96 moves.) Homing
+    fewer actions than trial 1 depends on trial 1: docs/notes/agent-log.md gives 69 of 96 moves.) Homing
     misses, "moved" is concluded and the new place reached in trial 4 in 40 of the 48 runs of
     seeds 1-48; the seeds are the first three of those (seed 3 gives up trial 4 after 600
     actions)."""
@@ -89,7 +89,7 @@ def test_e6_after_each_move_moved_is_concluded_and_the_new_place_found_sooner_th
     to the remembered place in vain, the goal scenes met there count as tried, the agent
     concludes the platform moved within the trial and finds the new place in fewer actions
     than trial 1. It holds so in 25 of the 48 runs of seeds 1-48 with the defaults (both
-    moves found sooner in 29: docs/agent.md, "The arena"); the seeds are the first three of
+    moves found sooner in 29: docs/notes/agent-log.md, "The arena"); the seeds are the first three of
     those 25."""
     log: list[dict] = []
     agent = OdometryAgent(load_world("examples/worlds/water_maze_moved.sbl"), config=OdometryConfig(seed=seed),
@@ -109,7 +109,7 @@ def test_e6_forgetting_the_first_places_scenes_concludes_the_second_move_within_
     """E6, seed 8, with the two options and ``forget_moved``: after the second move (trial 7)
     no scene listed when the first move was concluded is tracked, and "moved" is concluded in
     trial 7. Without ``forget_moved`` (the same seed) the first place's scenes are tracked one by
-    one in trial 7 and "moved" is not concluded there (docs/agent.md: over E6 seeds 1-48 the
+    one in trial 7 and "moved" is not concluded there (docs/notes/agent-log.md: over E6 seeds 1-48 the
     new place was then found sooner than trial 1 after 68 of 96 moves against 59, before the
     metric map). Of the seeds checked with the metric map deciding whether the platform moved
     (``map_moved``, the default: 2, 3, 5, 6, 7 and 8) it is the only one where the contrast

@@ -428,7 +428,7 @@ def test_the_tour_searches_the_rings_in_fewer_actions_than_the_nearest_point_fir
 
 
 def test_the_settings_for_a_platform_that_moves_are_the_defaults_and_reach_the_goal_list():
-    """docs/agent.md, "The settings for a platform that moves made the default": the sweep,
+    """docs/notes/agent-log.md, "The settings for a platform that moves made the default": the sweep,
     the scenes tried by homing and forgetting the scenes of an old place are on by default,
     and ``forget_moved`` is handed to the agent's goal list (off there, it is off in the list)."""
     config = HomingConfig()
@@ -453,7 +453,7 @@ def _first_trial(streams: str, particles: int = 600) -> tuple[list[str], int]:
 def test_split_streams_let_two_filters_act_alike_until_one_steers():
     """OdometryConfig.streams: with the draws split, the actions come from a generator the filter
     does not draw from, so a filter of half the guesses leaves trial 1 (nothing homes before the
-    goal is first found) exactly as it was; with one generator it changes it (docs/agent.md:
+    goal is first found) exactly as it was; with one generator it changes it (docs/notes/agent-log.md:
     chaos alone then shows as a paired t of 1.4 on trial 1 over 120 seeds)."""
     split, n = _first_trial("split")
     assert n == 600 and len(split) == 40

@@ -405,7 +405,7 @@ def test_in_the_arena_the_solution_is_nearer_the_true_poses_than_the_filter_was(
 @pytest.mark.slow
 def test_in_the_arena_the_solution_is_nearer_the_true_poses_in_most_runs():
     """Seeds 2-6: nearer in four of the five at least (not in every run: in seed 5 a corner
-    solved far off leaves the solution 21 inches off against the filter's 16; docs/agent.md,
+    solved far off leaves the solution 21 inches off against the filter's 16; docs/notes/agent-log.md,
     "A metric map")."""
     errors = {seed: _errors(seed) for seed in (2, 3, 4, 5, 6)}
     assert sum(solved < filtered for filtered, solved in errors.values()) >= 4, errors
