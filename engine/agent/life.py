@@ -37,7 +37,7 @@ import numpy as np
 from sbl_lang.terms import Goal, Scene
 
 from ..learner import Learner, LearnerConfig
-from .body import Body, Witness, describe_goal
+from .body import Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity
 from .oscillation import OscillationDetector, scene_key

@@ -399,9 +399,9 @@ class Planner:
             if parent not in model:
                 continue
             b = model.rule(parent).base
-            if b and b[0] in model.scenes and b[1] in model.scenes:
-                if fn(model.scene_dict(b[0]), model.scene_dict(b[1])):
-                    return b
+            if b and b[0] in model.scenes and b[1] in model.scenes and fn(
+                    model.scene_dict(b[0]), model.scene_dict(b[1])):
+                return b
         return rs.base
 
     def _predicts(self, clause: Clause):
@@ -748,7 +748,7 @@ class Planner:
                     return Plan((step[0],), step[1], step[1] - 1.0, subgoal="places")
         depth = cfg.depth if depth is None else depth
         needs = needed_transitions(sd, gview, self.features)
-        chains, details, candidates = self._first_actions(scene, needs, actions)
+        chains, _details, candidates = self._first_actions(scene, needs, actions)
         if not candidates:
             return None
 
