@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import product
 from typing import Any
 
@@ -159,8 +159,6 @@ class Agent:
         self.config = config or AgentConfig()
         image = self.body.image
         if image is not None and (self.config.plan.width, self.config.plan.height) != image:
-            from dataclasses import replace
-
             self.config = replace(self.config, plan=replace(self.config.plan, width=image[0], height=image[1]))
         self.learner = learner or Learner(learner_config_for(self.body))
         if self.config.streams == "split":
