@@ -71,6 +71,16 @@ def finite_number(text: str) -> float:
     return v
 
 
+def _version() -> str:
+    """The installed distribution's version (pyproject.toml), else 'unknown'."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("sbl")
+    except PackageNotFoundError:  # pragma: no cover - run from a tree that is not installed
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="sbl",
@@ -80,6 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         epilog="Run 'sbl COMMAND --help' for the options of one command.",
     )
+    parser.add_argument("--version", action="version", version=f"sbl {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         try:

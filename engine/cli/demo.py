@@ -34,8 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def actions_plot(trials, path: Path) -> None:
-    """Actions per trial against the oracle, as a PNG."""
+def actions_plot(trials, path: Path, title: str = "Water maze, fixed platform (E5)") -> None:
+    """Actions per trial against the oracle, as a PNG; a trial that did not reach the goal is
+    drawn as an open circle (its actions are the budget, not a time to the goal)."""
     import io
 
     import matplotlib
@@ -48,6 +49,10 @@ def actions_plot(trials, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=100)
     xs = [t.trial for t in trials]
     ax.plot(xs, [t.actions for t in trials], "o-", label="SBL agent")
+    missed = [t for t in trials if not t.reached]
+    if missed:
+        ax.plot([t.trial for t in missed], [t.actions for t in missed], "o", color="white",
+                markeredgecolor="C0", label="goal not reached")
     ax.plot(xs, [t.oracle if t.oracle is not None else float("nan") for t in trials], "s--",
             label="oracle (fewest nominal actions)")
     ax.set_xlabel("trial")
@@ -56,7 +61,7 @@ def actions_plot(trials, path: Path) -> None:
     ax.set_xticks(xs)
     ax.grid(True, alpha=0.3)
     ax.legend()
-    ax.set_title("Water maze, fixed platform (E5)")
+    ax.set_title(title)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
@@ -67,7 +72,8 @@ def actions_plot(trials, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     from engine.agent import Agent, AgentConfig, Witness
     from engine.cli import UsageError
-    from engine.cli.run import make_learner, print_summary, progress_bar, trial_table
+    from engine.cli.feedback import Feedback
+    from engine.cli.run import make_learner, print_summary, trial_table
     from engine.experiments import EventLog, OutputError, prepare_output
     from engine.experiments import run as run_agent
     from worlds import load_world
@@ -81,28 +87,20 @@ def run(args: argparse.Namespace) -> int:
     world = load_world(None)
     learner = make_learner(world, None)
     log = EventLog(out / "events.jsonl")
-    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=log, witness=Witness(world))
+    feedback = Feedback(log=log, trials=args.trials, quiet=args.quiet)
+    agent = Agent(world, learner, AgentConfig(seed=args.seed), log=feedback.record,
+                  witness=Witness(world))
+    feedback.agent = agent
     print(f"SBL in the water maze ({world.name}): {args.trials} trials, seed {args.seed}; "
           f"the robot starts knowing nothing.", flush=True)
-    bar = progress_bar(args.trials, "trial", args.quiet)
-
-    def on_step(rec):
-        bar.set_postfix_str(f"trial {rec.trial} step {rec.step} rules {len(learner.model.rules('active'))}",
-                            refresh=False)
-
-    def on_trial(rec):
-        bar.update(1)
-        if args.quiet:
-            return
-        bar.write(f"trial {rec.trial}: {'reached the platform' if rec.reached else 'gave up'} "
-                  f"in {rec.actions} actions (oracle {rec.oracle})")
-
+    feedback.open()
     try:
-        result = run_agent(agent, world, trials=args.trials, out=out, log=log, progress=on_step, on_trial=on_trial)
+        result = run_agent(agent, world, trials=args.trials, out=out, log=log,
+                           progress=feedback.on_step, on_trial=feedback.on_trial)
     except OutputError as e:  # a file that could not be written after all; the rest are
         raise UsageError(str(e)) from None
     finally:
-        bar.close()
+        feedback.close()
     if result.trials:
         try:
             actions_plot(result.trials, out / "actions.png")

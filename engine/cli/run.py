@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from engine.cli import path_arg, seed_arg
+from engine.cli.feedback import Feedback, Given
 
 DEFAULT_TRIALS = 9
 DEFAULT_STEPS = 500
@@ -27,8 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
             "trial boundaries (SPEC 3.1); --given odometry runs the extension that is also handed "
             "each action's nominal motion and the camera's geometry, reported apart. The run "
             "ends with a summary; with --out DIR, DIR receives model.sbl, events.jsonl (one JSON "
-            "object per event, with step and trial), trials.csv and an overhead picture of each "
-            "trial. Ctrl-C stops the run and saves what was learned so far."
+            "object per event, with step and trial), trials.csv, actions.png (actions per trial "
+            "against the oracle) and an overhead picture of each trial. Ctrl-C stops the run and saves what was learned so far."
         ),
         epilog=(
             "examples:\n  sbl run --trials 9 --seed 1 --out runs/e5\n"
@@ -49,11 +50,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                              f"else --steps {DEFAULT_STEPS})")
     p.add_argument("--seed", type=seed_arg, default=0, metavar="S",
                    help="seed of the run (default 0)")
-    p.add_argument("--advice", nargs="+", default=[], metavar="FILE", help="advice files to load")
-    p.add_argument("--goal", nargs="+", default=[], metavar="FILE",
-                   help="goal scenes to plan towards (goal statements), given before learning")
-    p.add_argument("--sequence", nargs="+", default=[], metavar="FILE",
-                   help="plans, explorations, experiments and examples to execute first")
+    # one file per flag, repeated for more, so that a file never swallows WORLD
+    p.add_argument("--advice", action="append", default=[], metavar="FILE",
+                   help="an advice file to load (repeat the flag for more)")
+    p.add_argument("--goal", action="append", default=[], metavar="FILE",
+                   help="a file of goals to plan towards (goal statements), given before learning; "
+                        "a goal matches a scene that has the objects it lists, with the attributes "
+                        "it lists close (repeat the flag for more)")
+    p.add_argument("--sequence", action="append", default=[], metavar="FILE",
+                   help="a file of plans, explorations, experiments and examples to execute first "
+                        "(repeat the flag for more)")
     p.add_argument("--model", metavar="MODEL", help="a saved model to start from")
     p.add_argument("--save", type=path_arg, metavar="OUT", help="save the learned model to OUT")
     p.add_argument("--out", type=path_arg, metavar="DIR",
@@ -65,7 +71,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --given odometry, a homing setting (HomingConfig in "
                         "engine/given/homing.py), e.g. sweep=0, tour=true or rings=4,8; repeat for "
                         "more (docs/given.md has what each does)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar and no line per trial (the summary is still printed)")
     p.set_defaults(func=run)
 
 
@@ -94,16 +101,18 @@ def homing_setting(text: str) -> tuple[str, Any]:
 
 
 def make_learner(world: Any, model: str | None) -> Any:
+    """The saved model, else the learner ``sbl repl --world`` starts with too (new_learner)."""
     from engine import Learner
-    from engine.agent.life import learner_config_for
+    from engine.repl.session import new_learner
 
     if model:
         return Learner.load(model)
-    return Learner(learner_config_for(world))
+    return new_learner(world)
 
 
-def load_advice(paths: list[str], world: Any, learner: Any) -> int:
-    """Add every advice statement of the files to the learner; check its actions exist."""
+def load_advice(paths: list[str], world: Any, learner: Any, given: list | None = None) -> int:
+    """Add every advice statement of the files to the learner; check its actions exist.
+    ``given`` receives each statement with its file (for the warnings after the run)."""
     from sbl_lang import load, read_source
     from sbl_lang.errors import SblSyntaxError, diagnostic_at
     from sbl_lang.terms import Rule, Sequence
@@ -129,9 +138,13 @@ def load_advice(paths: list[str], world: Any, learner: Any) -> int:
                         "go into the model", text, path, sp.line if sp else 1, sp.column if sp else 1))
                 learner.add(st)
                 n += 1
+                if given is not None:
+                    given.append(Given(str(path), st))
             elif isinstance(st, Rule):
                 learner.add(st)
                 n += 1
+                if given is not None:
+                    given.append(Given(str(path), st))
             else:
                 sp = getattr(st, "span", None)
                 raise SblSyntaxError(diagnostic_at(
@@ -141,8 +154,9 @@ def load_advice(paths: list[str], world: Any, learner: Any) -> int:
     return n
 
 
-def load_goals(paths: list[str], learner: Any) -> int:
-    """Add every goal statement of the files to the learner's goal scenes."""
+def load_goals(paths: list[str], learner: Any, given: list | None = None) -> int:
+    """Add every goal statement of the files to the learner's goal scenes.
+    ``given`` receives each statement with its file (for the warnings after the run)."""
     from sbl_lang import load, read_source
     from sbl_lang.errors import SblSyntaxError, diagnostic_at
     from sbl_lang.terms import Goal
@@ -159,6 +173,8 @@ def load_goals(paths: list[str], learner: Any) -> int:
                     "statement", text, path, sp.line if sp else 1, sp.column if sp else 1))
             learner.add(st)
             n += 1
+            if given is not None:
+                given.append(Given(str(path), st))
     return n
 
 
@@ -194,13 +210,6 @@ def load_sequences(paths: list[str], world: Any) -> list[tuple[Any, dict]]:
     return out
 
 
-def progress_bar(total: int, unit: str, quiet: bool):
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit=unit, disable=quiet or None, file=sys.stderr, dynamic_ncols=True,
-                leave=False)
-
-
 def print_summary(summary: dict, out=None) -> None:
     out = out if out is not None else sys.stdout
     width = max(len(k) for k in summary)
@@ -229,8 +238,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--homing: {e}") from None
     world = load_world(args.world)
     learner = make_learner(world, args.model)
-    load_advice(args.advice, world, learner)
-    load_goals(args.goal, learner)
+    given: list[Given] = []
+    load_advice(args.advice, world, learner, given)
+    load_goals(args.goal, learner, given)
     sequences = load_sequences(args.sequence, world)
     try:
         out = prepare_output(args.out) if args.out is not None else None
@@ -247,10 +257,13 @@ def run(args: argparse.Namespace) -> int:
         else:
             steps = DEFAULT_STEPS
     log = EventLog(out / "events.jsonl" if out is not None else None)
-    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed), log=log,
+    feedback = Feedback(log=log, trials=trials, steps=steps, quiet=args.quiet, given=given)
+    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed), log=feedback.record,
                         witness=Witness(world),
                         homing=HomingConfig(**homing) if args.given == "odometry" else None)
+    feedback.agent = agent
     agent.start(args.seed)
+    feedback.watch()
     for seq, scenes in sequences:
         try:
             res = run_sequence(seq, agent, scenes)
@@ -258,32 +271,34 @@ def run(args: argparse.Namespace) -> int:
             log.discard()
             raise UsageError(str(e)) from None
         print(res.describe())
-    bar = progress_bar(trials if trials is not None else steps, "trial" if trials is not None else "step",
-                       args.quiet or steps == 0)
-    def on_step(rec):
-        if steps is not None:
-            bar.update(1)
-        bar.set_postfix_str(f"trial {rec.trial} step {rec.step} rules {len(learner.model.rules('active'))}",
-                            refresh=False)
-
-    def on_trial(rec):
-        if trials is not None:
-            bar.update(1)
-
+        feedback.watch()
+    feedback.open(disable=steps == 0)
     try:
         result = run_agent(agent, world, steps=steps, trials=trials, out=out, save=save, log=log,
-                           progress=on_step, on_trial=on_trial)
+                           progress=feedback.on_step, on_trial=feedback.on_trial)
     except OutputError as e:  # a file that could not be written after all; the rest are
         raise UsageError(str(e)) from None
     finally:
-        bar.close()
+        feedback.close()
     print(f"{world.name}: {'interrupted after' if result.interrupted else 'ran'} "
           f"{result.summary['actions']} actions in {len(result.trials)} trial(s)")
-    print_summary(result.summary)
+    print_summary({**result.summary, **feedback.summary()})
     if result.trials and has_goal:
         print(trial_table(result.trials))
+    if out is not None and result.trials and has_goal:
+        from engine.cli.demo import actions_plot
+
+        p = out / "actions.png"
+        try:
+            actions_plot(result.trials, p, title=f"{world.name}: actions per trial")
+        except OSError as e:
+            raise UsageError(f"cannot write {p} ({e.strerror or e}); the run's other files are "
+                             "written") from None
+        result.files.append(p)
     for p in result.files:
         print(f"wrote {p}")
+    for w in feedback.unseen_warnings():
+        print(w, file=sys.stderr)
     if result.interrupted:
         if not result.files:
             p = Path("sbl-interrupted.sbl")

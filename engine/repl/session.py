@@ -342,11 +342,14 @@ def located(source: str, line_no: int, column: int, message: str, text_line: str
 
 
 def new_learner(world: Any = None) -> Learner:
-    """A fresh learner; an arena's percepts are noisy, so it gets the arena's tolerances."""
-    if world is not None and "camera" in getattr(world, "render_modes", ()):
-        from ..agent import ARENA_TOLERANCES
+    """A fresh learner: in a world, the one ``sbl run`` starts with there (one function for
+    both, :func:`engine.agent.life.learner_config_for`: the arena's tolerances for measured
+    percepts, exact comparisons for symbolic ones, one pair per surprise); without a world,
+    the engine's defaults (every cause kept, as in the paper's worked example)."""
+    if world is not None:
+        from ..agent.life import learner_config_for
 
-        return Learner(LearnerConfig(tolerances=dict(ARENA_TOLERANCES)))
+        return Learner(learner_config_for(world))
     return Learner(LearnerConfig())
 
 

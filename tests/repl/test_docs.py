@@ -15,6 +15,7 @@ import pytest
 
 from engine import Learner
 from engine.repl import Session
+from engine.repl.session import new_learner
 from engine.repl.world_commands import load_world
 
 from .helpers import ROOT
@@ -39,8 +40,9 @@ def test_every_transcript_replays(k: int, walkthrough_text: str, tmp_path: Path,
     header = lines[0].split()
     assert header[:3] == ["$", "sbl", "repl"]
     args = header[3:]
-    learner = Learner.loads(walkthrough_text) if "m.sbl" in args else Learner()
     world = load_world(str(ROOT / args[args.index("--world") + 1])) if "--world" in args else None
+    # the learner `sbl repl` starts with: the saved model, else the one `sbl run` uses there
+    learner = Learner.loads(walkthrough_text) if "m.sbl" in args else new_learner(world)
     out = io.StringIO()
     session = Session(learner, world, out=out, err=out, width=100)
     got = [lines[0]]
