@@ -17,7 +17,7 @@ from typing import Any
 from sbl_lang.errors import SblError
 
 #: subcommand modules, in the order ``sbl --help`` lists them
-COMMANDS = ("demo", "run", "world", "replay", "repl", "explain", "check", "fmt")
+COMMANDS = ("demo", "run", "world", "replay", "repl", "explain", "check", "fmt", "experiment")
 
 EXIT_OK, EXIT_DIFFERENT, EXIT_USAGE = 0, 1, 2
 
