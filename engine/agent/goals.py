@@ -208,3 +208,32 @@ class GoalList:
 def _neg_name(name: str) -> tuple:
     # earlier names win ties: compare by negative codepoints
     return tuple(-ord(c) for c in name)
+
+
+def matches(scene: Scene, goal: Goal | Scene, tolerance: Callable[[str], float] | None = None) -> bool:
+    """Does ``scene`` have what a goal a user wrote lists? (paper §4.3: a goal state is "a scene
+    with a set of desired features").
+
+    Every object the goal names must be in view, and every attribute it gives must be in
+    the scene's percept and equal to it within ``tolerance(attr)`` (the learner's
+    tolerances, the comparison the rules use; None: exactly). Objects and attributes the
+    goal does not name are not looked at, so ``goal lit: lamp(value=1).`` is reached
+    whatever else is in view. (A goal scene the agent recorded on the goal signal is a
+    whole view and is compared whole, by :meth:`GoalList.similar`.)
+
+    >>> from sbl_lang import loads
+    >>> doc = loads("goal lit: lamp(value=1). scene s: lamp(value=1), switch(value=1), wall.")
+    >>> goal, scene = doc.statements
+    >>> matches(scene, goal), matches(scene.renamed(None), loads("goal g: lamp(value=0).").statements[0])
+    (True, False)
+    """
+    have = {p.name: dict(p.attrs) for p in scene.percepts}
+    for p in goal.percepts:
+        attrs = have.get(p.name)
+        if attrs is None:
+            return False
+        for attr, v in p.attrs:
+            w = attrs.get(attr)
+            if w is None or abs(float(w) - float(v)) > (tolerance(attr) if tolerance else 0.0):
+                return False
+    return True

@@ -39,7 +39,7 @@ from sbl_lang.terms import Goal, Scene
 from ..learner import Learner, LearnerConfig
 from .body import Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
-from .goals import GoalEvent, GoalList, Similarity
+from .goals import GoalEvent, GoalList, Similarity, matches
 from .oscillation import OscillationDetector, scene_key
 from .planner import PlanConfig, Planner
 
@@ -451,9 +451,11 @@ class Agent:
                 self.goal_places.setdefault(ev.goal, set()).add(place)
             self._met_goal(ev.goal)
             self._reset_tracking()
-        elif (target is not None and planned and not self.goal_places.get(target)
-              and (g := self.goals.get(target)) is not None and self.goals.similar(after, g)):
-            # a goal given by the user (never met on the goal signal): the plan got there
+        elif (target is not None and not self.goal_places.get(target)
+              and (g := self.goals.get(target)) is not None
+              and matches(after, g, self.learner.model.tol.__getitem__)):
+            # a goal given by the user (never met on the goal signal): the scene has what it
+            # lists (engine/agent/goals.py, matches), however the agent got there
             self.emit({"kind": "goal-reached", "goal": target,
                        "detail": f"the scene looks like {target}; tracking the next goal scene"})
             self.goals.tried.add(target)

@@ -34,11 +34,14 @@ class Given:
         return sp.column if sp else 1
 
     def objects(self) -> list[str]:
-        """The objects the statement names, in order, once each."""
+        """The objects the statement names, in order, once each, and for a goal the attributes
+        it gives them (``lamp.size``)."""
         st = self.statement
         names: list[str] = []
         if isinstance(st, T.Goal):
-            names = [p.name for p in st.percepts]
+            for p in st.percepts:
+                names.append(p.name)
+                names.extend(f"{p.name}.{k}" for k, _ in p.attrs)
         elif isinstance(st, T.Rule):
             names = [a.obj for a in T.atoms_of(st.condition) + T.atoms_of(st.prediction)]
         elif isinstance(st, T.Sequence):
@@ -70,6 +73,8 @@ class Feedback:
     trials: int | None = None
     steps: int | None = None
     quiet: bool = False
+    #: whether the world gives a goal signal (else a trial line says only what given goals it reached)
+    signal: bool = True
     given: list[Given] = field(default_factory=list)
     out: TextIO | None = None
     bar: Any = None
@@ -99,7 +104,9 @@ class Feedback:
         """Note the scene the agent is in now (the start, or after the sequences)."""
         scene = getattr(self.agent, "scene", None)
         if scene is not None:
-            self.seen.update(scene.objects)
+            for p in scene.percepts:
+                self.seen.add(p.name)
+                self.seen.update(f"{p.name}.{k}" for k, _ in p.attrs)
         self._before = scene
 
     # ---- what the run calls
@@ -132,7 +139,12 @@ class Feedback:
     def on_trial(self, rec: Any) -> None:
         if self.quiet:
             return
-        line = trial_line(rec)
+        if self.signal:
+            line = trial_line(rec)
+        else:
+            got = [n for n, (t, _) in self.reached.items() if t == rec.trial]
+            line = f"trial {rec.trial}: {rec.actions} actions" + (
+                f", reached {', '.join(got)}" if got else "")
         if self.bar is not None:
             self.bar.write(line, file=self.out or sys.stdout)
         else:
@@ -167,18 +179,29 @@ class Feedback:
         return rows
 
     def unseen_warnings(self) -> list[str]:
-        """``FILE:LINE:COL: warning:`` for each goal or advice naming objects no scene had."""
+        """``FILE:LINE:COL: warning:`` for each goal or advice naming an object no scene had (or,
+        for a goal, an attribute no percept of that object had): it can never match."""
         out = []
         seen = self.seen
+        objects = sorted(o for o in seen if "." not in o)
         for g in self.given:
-            missing = [o for o in g.objects() if o not in seen]
-            if not missing:
+            named = g.objects()
+            gone = [o for o in named if "." not in o and o not in seen]
+            attrs = [o for o in named if "." in o and o not in seen and o.partition(".")[0] in seen]
+            if not gone and not attrs:
                 continue
+            said = []
+            if gone:
+                said.append(f"{', '.join(gone)}, which no scene of this run had (the scenes had "
+                            f"{', '.join(objects) or 'nothing'})")
+            for o in attrs:
+                obj = o.partition(".")[0]
+                had = sorted(f.partition(".")[2] for f in seen if f.startswith(obj + "."))
+                said.append(f"{o}, which no {obj} of this run had ({obj} had "
+                            f"{', '.join(had) or 'no attributes'})")
             kind = "goal" if isinstance(g.statement, T.Goal) else "advice"
-            names = ", ".join(missing)
-            had = ", ".join(sorted(seen)) or "nothing"
             out.append(f"{g.path}:{g.line}:{g.column}: warning: {kind} '{g.statement.name}' names "
-                       f"{names}, which no scene of this run had (the scenes had {had})"
+                       + "; and ".join(said)
                        + ("; it can never match" if kind == "goal" else "; it never applied"))
         return out
 

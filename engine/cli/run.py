@@ -257,7 +257,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             steps = DEFAULT_STEPS
     log = EventLog(out / "events.jsonl" if out is not None else None)
-    feedback = Feedback(log=log, trials=trials, steps=steps, quiet=args.quiet, given=given)
+    feedback = Feedback(log=log, trials=trials, steps=steps, quiet=args.quiet, given=given,
+                        signal=has_goal)
     agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed), log=feedback.record,
                         witness=Witness(world),
                         homing=HomingConfig(**homing) if args.given == "odometry" else None)
