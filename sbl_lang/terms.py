@@ -8,8 +8,9 @@ text.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 Number = int | float
 
@@ -34,6 +35,24 @@ _AXIS_ATTRIBUTE = {"x": "x", "y": "y"}
 
 def _span() -> Span | None:
     return field(default=None, compare=False, hash=False, repr=False)
+
+
+def _repr(self: Any) -> str:
+    """A term's canonical text (the printer's), so a list of terms reads as the language: a
+    statement as ``<rule F1: (white, %, 0) -> forward -> (white, <)>``, any other term after its
+    type, ``<And (white, %, 0) & (red, <, 2500)>``."""
+    from .printer import term_text
+
+    try:
+        text = term_text(self)
+        if isinstance(self, (Rule, Sequence, Goal, Record, Event, Transition)) or (
+                isinstance(self, Scene) and self.name is not None):
+            return f"<{text}>"  # a statement says what it is: <rule F1: ...>, <goal g1: ...>
+        return f"<{type(self).__name__} {text}>"
+    except (TypeError, ValueError):  # a term the language cannot write (a NaN, say)
+        fields = ", ".join(f"{f.name}={getattr(self, f.name)!r}" for f in dataclasses.fields(self)
+                           if f.repr)
+        return f"{type(self).__name__}({fields})"
 
 
 class Span(NamedTuple):
@@ -64,6 +83,8 @@ class Atom:
     feature was written with an explicit attribute (``red.size``); ``value`` is
     ``None`` for a prediction atom.
     """
+
+    __repr__ = _repr
 
     obj: str
     op: str
@@ -103,6 +124,8 @@ class Atom:
 class Not:
     """Negation ``!clause``."""
 
+    __repr__ = _repr
+
     arg: Clause
     span: Span | None = _span()
 
@@ -110,6 +133,8 @@ class Not:
 @dataclass(frozen=True)
 class And:
     """Conjunction of two or more clauses, ``a & b & c``."""
+
+    __repr__ = _repr
 
     args: tuple[Clause, ...]
     span: Span | None = _span()
@@ -122,6 +147,8 @@ class And:
 @dataclass(frozen=True)
 class Or:
     """Disjunction of two or more clauses, ``a | b``."""
+
+    __repr__ = _repr
 
     args: tuple[Clause, ...]
     span: Span | None = _span()
@@ -190,6 +217,8 @@ class Percept:
     alphabetically) so that equal percepts compare equal however written.
     """
 
+    __repr__ = _repr
+
     name: str
     attrs: tuple[tuple[str, Number], ...] = ()
     span: Span | None = _span()
@@ -217,6 +246,8 @@ class Scene:
     written or perceived in, but equality is that of a set: two scenes are equal
     when they have the same name and the same percepts in any order.
     """
+
+    __repr__ = _repr
 
     name: str | None
     percepts: tuple[Percept, ...] = ()
@@ -257,6 +288,8 @@ class Scene:
 class SceneRef:
     """A scene named elsewhere in the document (or the model)."""
 
+    __repr__ = _repr
+
     name: str
     span: Span | None = _span()
 
@@ -268,6 +301,8 @@ class SceneRef:
 @dataclass(frozen=True)
 class Rule:
     """``[status] rule NAME: condition -> action -> prediction.``"""
+
+    __repr__ = _repr
 
     name: str
     condition: Clause
@@ -284,6 +319,8 @@ class Step:
     The expectation is a prediction clause, or a recorded scene (by name or inline).
     """
 
+    __repr__ = _repr
+
     action: str
     expect: Clause | SceneRef | Scene
     span: Span | None = _span()
@@ -297,6 +334,8 @@ class Sequence:
     is a condition clause or a scene; ``weight`` is set only for advice.
     An advice with one step whose start is a clause is an advice rule.
     """
+
+    __repr__ = _repr
 
     kind: str
     name: str
@@ -320,6 +359,8 @@ class Goal:
 
     Like a scene, the percepts compare as a set.
     """
+
+    __repr__ = _repr
 
     name: str
     percepts: tuple[Percept, ...]
@@ -349,6 +390,8 @@ class Goal:
 class Vector:
     """A parenthesised tuple of numbers, ``(12, 36)`` or ``(24, 12, 90)``."""
 
+    __repr__ = _repr
+
     items: tuple[Number, ...]
     span: Span | None = _span()
 
@@ -357,6 +400,8 @@ class Vector:
 class Text:
     """A quoted string, ``"Water maze"``."""
 
+    __repr__ = _repr
+
     value: str
     span: Span | None = _span()
 
@@ -364,6 +409,8 @@ class Text:
 @dataclass(frozen=True)
 class Word:
     """A bare name used as a value in a record or an event (``irrelevant``, ``camera``)."""
+
+    __repr__ = _repr
 
     name: str
     span: Span | None = _span()
@@ -376,6 +423,8 @@ Value = int | float | Word | Text | Vector | Atom | Not | And | Or
 @dataclass(frozen=True)
 class Field:
     """``key value value ...`` inside a record: ``start (24, 12, 90)``, ``fired 3``."""
+
+    __repr__ = _repr
 
     key: str
     values: tuple[Value, ...] = ()
@@ -391,6 +440,8 @@ class Record:
     (arena, walls, robot, platform, camera, sensors, actions) are records.
     The keyword must be one of :data:`RECORD_KEYWORDS`.
     """
+
+    __repr__ = _repr
 
     keyword: str
     name: str | None
@@ -408,6 +459,8 @@ class Record:
 class Event:
     """``at step 300: flip camera.`` / ``at trial 4: move platform to (12, 36).``"""
 
+    __repr__ = _repr
+
     clock: str
     at: int
     words: tuple[Value, ...]
@@ -422,6 +475,8 @@ class Transition:
     shared equally among outcomes without one).
     """
 
+    __repr__ = _repr
+
     source: str
     action: str
     outcomes: tuple[tuple[str, float | None], ...]
@@ -434,6 +489,8 @@ Statement = Scene | Rule | Sequence | Goal | Record | Event | Transition
 @dataclass(frozen=True)
 class Document:
     """A parsed file: its statements in order."""
+
+    __repr__ = _repr
 
     statements: tuple[Statement, ...]
     source: str | None = field(default=None, compare=False, hash=False)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import itertools
 from typing import Any
 
-from sbl_lang.printer import format_clause, format_statement
+from sbl_lang.printer import show, show_clause
 from sbl_lang.terms import Atom, Rule
 
 from ..model import Model
@@ -79,8 +79,8 @@ def origin(model: Model, root: str) -> str:
         before = _scene(model, bc)
         text = (f"{root} was created at step {ri.born} from the scenes {bc} -> {bq}, in which "
                 f"{W.clause(rule.prediction, known=known, before=before)} under {rule.action}: "
-                f"{root} predicts that change, {format_clause(rule.prediction)}, when "
-                f"{format_clause(rule.condition)} holds ({W.clause(rule.condition, known=known)}).")
+                f"{root} predicts that change, {show_clause(rule.prediction)}, when "
+                f"{show_clause(rule.condition)} holds ({W.clause(rule.condition, known=known)}).")
         why = ri.data.get("reason")
         if why == "no prediction":
             text += f" No rule had predicted anything for {rule.action} then."
@@ -114,7 +114,7 @@ def derived(model: Model, parent: str, child: str) -> str:
     why = _cause_words(model, rw, branch.cause)
     if op == "split":
         first, second = (branch.children + [None, None])[:2]
-        text += (f" For the cause {format_clause(branch.cause)}, {why}; so {parent} was split "
+        text += (f" For the cause {show_clause(branch.cause)}, {why}; so {parent} was split "
                  f"into the complementary pair {first} (with the cause) and {second} (with its "
                  f"negation)")
         if branch.px is not None:
@@ -122,7 +122,7 @@ def derived(model: Model, parent: str, child: str) -> str:
             px_words = W.clause(branch.px, known=model.relevance.seen,
                                 before=_scene(model, sc) if sc else None)
             where = f" in {rw.scenes[2]} -> {rw.scenes[3]}" if len(rw.scenes) > 3 else ""
-            text += (f", and Px = {format_clause(branch.px)}, what {rw_action(model, rw)} did to "
+            text += (f", and Px = {show_clause(branch.px)}, what {rw_action(model, rw)} did to "
                      f"{branch.cause.obj}{where}: {px_words}")
         text += "."
         if child == first and rw.scenes:
@@ -135,7 +135,7 @@ def derived(model: Model, parent: str, child: str) -> str:
     special, general = _refined_pair(model, branch, surprised)
     sib = [p for p in branch.parents if p != surprised]
     sib_name = sib[0] if sib else "its sibling"
-    text += (f" For the cause {format_clause(branch.cause)}, {why}; so the pair was refined: "
+    text += (f" For the cause {show_clause(branch.cause)}, {why}; so the pair was refined: "
              f"{surprised} became {special} (its condition and the cause) and {sib_name} became "
              f"{general} (the negation of both); the predictions stay as they were.")
     return text
@@ -152,11 +152,11 @@ def surprise(model: Model, rw: LG.Rewrite, focus: str | None = None) -> str:
         head = f"At step {rw.step}, {who} was surprised{where}"
     text = head
     if rw.predicted is not None:
-        text += (f": it predicted {format_clause(rw.predicted)} "
+        text += (f": it predicted {show_clause(rw.predicted)} "
                  f"({W.clause(rw.predicted, tense='present', known=known)})")
         if rw.observed is not None:
             before = _scene(model, rw.scenes[2]) if len(rw.scenes) > 2 else None
-            text += (f", but {format_clause(rw.observed)} was observed "
+            text += (f", but {show_clause(rw.observed)} was observed "
                      f"({W.clause(rw.observed, known=known, before=before)})")
     return text + "."
 
@@ -167,7 +167,7 @@ def analysis(model: Model, rw: LG.Rewrite) -> str:
     if len(rw.scenes) < 3:
         return f"The analysis gave {W.plural(len(causes), 'cause')}."
     tier = f" of tier {rw.tier} ({W.TIERS[rw.tier]})" if rw.tier in W.TIERS else ""
-    listed = W.listing([format_clause(c) for c in causes])
+    listed = W.listing([show_clause(c) for c in causes])
     return (f"Comparing {rw.surprised}'s base-condition-scene {rw.scenes[0]} with the "
             f"surprised-condition-scene {rw.scenes[2]} gave "
             f"{W.plural(len(causes), 'cause')}{tier}: {listed}.")
@@ -245,7 +245,7 @@ def descendant_line(model: Model, parent: str, child: str, data: dict[str, Any])
     op = data.get("op", "?")
     what = f"{op} at step {data.get('step', '?')}"
     if data.get("cause") is not None:
-        what += f" for {format_clause(data['cause'])}"
+        what += f" for {show_clause(data['cause'])}"
     return f"{child} ({c.status}), {what} from {parent}"
 
 
@@ -322,11 +322,11 @@ def _scene(model: Model, name: str | None) -> dict[str, dict[str, Any]] | None:
 
 
 def _rule_text(rule: Rule) -> str:
-    return f"{format_clause(rule.condition)} -> {rule.action} -> {format_clause(rule.prediction)}"
+    return f"{show_clause(rule.condition)} -> {rule.action} -> {show_clause(rule.prediction)}"
 
 
 def _statement(ri: LG.RuleInfo) -> str:
     if ri.state is not None:
-        return format_statement(ri.state.statement())
+        return show(ri.state.statement())
     # a purged rule: its statement as it was, and what happened to it
-    return format_statement(ri.rule) + "   # purged"
+    return show(ri.rule) + "   # purged"

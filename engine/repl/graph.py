@@ -14,7 +14,7 @@ from pathlib import Path
 
 import networkx as nx
 
-from sbl_lang.printer import format_clause
+from sbl_lang.printer import show_clause
 
 from ..model import Model
 from . import lineage as LG
@@ -52,15 +52,15 @@ def _label(model: Model, n: str, data: dict) -> str:
     status = data.get("status", "?")
     text = f"{n} ({status})"
     if rule is not None:
-        text += (f"\n{format_clause(rule.condition)}\n-> {rule.action} -> "
-                 f"{format_clause(rule.prediction)}")
+        text += (f"\n{show_clause(rule.condition)}\n-> {rule.action} -> "
+                 f"{show_clause(rule.prediction)}")
     return text
 
 
 def _edge_label(data: dict) -> str:
     text = f"{data.get('op', '?')} @{data.get('step', '?')}"
     if data.get("cause") is not None:
-        text += f"\n{format_clause(data['cause'])}"
+        text += f"\n{show_clause(data['cause'])}"
     return text
 
 

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import sbl_lang
 from sbl_lang.errors import SblError
-from sbl_lang.printer import format_clause, format_percepts, format_statement
+from sbl_lang.printer import format_percepts, show, show_clause
 from sbl_lang.terms import Scene
 
 from ..model import STATUSES
@@ -222,10 +222,10 @@ def _show(session: Session, call: Call) -> None:
     ri = LG.info(model, name)
     st = ri.state
     if st is not None:
-        session.say(format_statement(st.statement()))
+        session.say(show(st.statement()))
     else:
         session.say("% purged from the model; as it was:")
-        session.say(format_statement(ri.rule))
+        session.say(show(ri.rule))
     fate = ri.fate or {}
     line = f"# status {ri.status}"
     if ri.status == "purged":
@@ -241,7 +241,7 @@ def _show(session: Session, call: Call) -> None:
     facts = []
     if st is not None:
         facts.append(f"feature {st.feature}")
-        facts.append(f"stem {format_clause(st.stem)}")
+        facts.append(f"stem {show_clause(st.stem)}")
         if st.weight:
             facts.append(f"weight {st.weight}")
     sib = LG.sibling(model, name)
@@ -252,8 +252,8 @@ def _show(session: Session, call: Call) -> None:
     session.say("# " + "; ".join(facts))
     if st is not None and st.pair is not None:
         p = st.pair
-        session.say(f"# pair: cause {format_clause(p.cause)}, Px {format_clause(p.px)}, "
-                    f"p0 {format_clause(p.p0)}")
+        session.say(f"# pair: cause {show_clause(p.cause)}, Px {show_clause(p.px)}, "
+                    f"p0 {show_clause(p.p0)}")
     shown: set[str] = set()
     base = st.base if st is not None else ri.scenes
     _scenes(session, "base scenes (base-condition-scene -> base-consequence-scene)", base, shown)
@@ -272,7 +272,7 @@ def _scenes(session: Session, title: str, names: tuple[str, str] | None, shown: 
         if n in shown or n not in scenes:
             continue
         shown.add(n)
-        session.say(format_statement(scenes[n]))
+        session.say(show(scenes[n]))
 
 
 @command("explain", ":explain RULE", "why a rule exists, in words (its lineage)",
@@ -331,12 +331,12 @@ def _predict(session: Session, call: Call) -> None:
         wn = max(len(r.name) for r in fired)
         for r in fired:
             tag = f" (advice {r.weight})" if r.weight else ""
-            session.say(f"  {r.name:<{wn}}  predicts {format_clause(r.prediction)}{tag}: "
+            session.say(f"  {r.name:<{wn}}  predicts {show_clause(r.prediction)}{tag}: "
                         f"{W.clause(r.prediction, tense='present', known=known)}")
     ab = [r for r in L.model.abstract_rules(action) if L.holds(r.condition, scene)]
     if ab:
         session.say("Abstract rules that hold (for the planner): " +
-                    ", ".join(f"{r.name} -> {format_clause(r.prediction)}" for r in ab))
+                    ", ".join(f"{r.name} -> {show_clause(r.prediction)}" for r in ab))
 
 
 @command("relevance", ":relevance [action=A]", "which features are used for which action",
@@ -389,7 +389,7 @@ def _goals(session: Session, call: Call) -> None:
             notes.append("tracked now")
         if g.name in gl.tried:
             notes.append("tried")
-        session.say(f"{format_statement(g)}   # {', '.join(notes)}")
+        session.say(f"{show(g)}   # {', '.join(notes)}")
 
 
 @command("graph", ":graph RULE [--out FILE]", "the lineage around a rule as DOT or PNG",
@@ -430,7 +430,7 @@ def _quit(session: Session, call: Call) -> None:
 
 
 def _rule_text(rule) -> str:
-    return f"{format_clause(rule.condition)} -> {rule.action} -> {format_clause(rule.prediction)}"
+    return f"{show_clause(rule.condition)} -> {rule.action} -> {show_clause(rule.prediction)}"
 
 
 def percepts_text(scene: Scene) -> str:

@@ -6,7 +6,7 @@ surprised rule, with its outcome) and the lineage for what each outcome made.
 
 from __future__ import annotations
 
-from sbl_lang.printer import format_clause
+from sbl_lang.printer import show_clause
 
 from ..learner import Learner, SurpriseEntry, SurpriseReport
 from . import lineage as LG
@@ -46,14 +46,14 @@ def entry(learner: Learner, rep: SurpriseReport, e: SurpriseEntry) -> str:
     model = learner.model
     known = model.relevance.seen
     before = model.scene_dict(rep.before) if rep.before in model.scenes else None
-    text = (f"{e.rule} predicted {format_clause(e.predicted)} "
+    text = (f"{e.rule} predicted {show_clause(e.predicted)} "
             f"({W.clause(e.predicted, tense='present', known=known)})")
     if e.observed is not None:
-        text += (f", but {format_clause(e.observed)} was observed "
+        text += (f", but {show_clause(e.observed)} was observed "
                  f"({W.clause(e.observed, known=known, before=before)}).")
     else:
         text += ", but it did not hold."
-    causes = W.listing([format_clause(c) for c in e.causes])
+    causes = W.listing([show_clause(c) for c in e.causes])
     base = e.base[0] if e.base else None
     if e.causes and base:
         tier = f" of tier {e.tier} ({W.TIERS[e.tier]})" if e.tier in W.TIERS else ""

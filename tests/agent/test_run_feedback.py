@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
+from engine.agent.life import StepRecord, TrialRecord
 from engine.cli import main
 from engine.cli.feedback import Feedback, trial_line
-from engine.agent.life import StepRecord, TrialRecord
 
 ROOT = Path(__file__).resolve().parents[2]
 WALK = str(ROOT / "examples" / "worlds" / "walkthrough.sbl")
