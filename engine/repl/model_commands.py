@@ -134,6 +134,7 @@ def _load(session: Session, call: Call) -> None:
     if doc.records("model"):
         learner = Learner.loads(text, path)
         session.install(learner)
+        session.mark_saved()
         session.say(f"loaded {path}: a saved model, {summary(learner)}")
         return
     if put(session, doc.statements, 1, source=path, quiet=True):
@@ -152,6 +153,7 @@ def _save(session: Session, call: Call) -> None:
         session.learner.save(word.text)
     except OSError as e:
         raise CommandError(f"cannot write '{word.text}': {e.strerror or e}", word.column) from None
+    session.mark_saved()
     session.say(f"saved {word.text}: {summary(session.learner)}")
 
 
@@ -201,12 +203,13 @@ def _rules(session: Session, call: Call) -> None:
         return
     wn = max(len("name"), *(len(r[0]) for r in rows))
     ws = max(len("status"), *(len(r[1]) for r in rows))
-    session.say(f"{'name':<{wn}}  {'status':<{ws}}  fired  failed  rule")
+    lines = [f"{'name':<{wn}}  {'status':<{ws}}  fired  failed  rule"]
     for name, st, fired, failed, text in rows:
-        session.say(f"{name:<{wn}}  {st:<{ws}}  {fired:>5}  {failed:>6}  {text}")
+        lines.append(f"{name:<{wn}}  {st:<{ws}}  {fired:>5}  {failed:>6}  {text}")
     counts = Counter(r[1].split()[0] for r in rows)
-    session.say(f"{W.plural(len(rows), 'rule')}: "
-                + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    lines.append(f"{W.plural(len(rows), 'rule')}: "
+                 + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    session.page(lines)  # a screen at a time at a terminal, plain when piped
 
 
 @command("show", ":show RULE", "a rule, its status, sibling, base and surprise scenes",
@@ -423,7 +426,9 @@ def _graph(session: Session, call: Call) -> None:
 
 
 @command("quit", ":quit", "leave the REPL", "Stop reading input. The model is not saved: use "
-         ":save FILE first to keep it. Ctrl-D does the same.", ":quit", aliases=("q", "exit"))
+         ":save FILE first to keep it. Ctrl-D does the same. At a terminal, leaving with what "
+         "was learned not saved says so first: :quit or Ctrl-D again leaves.", ":quit",
+         aliases=("q", "exit"))
 def _quit(session: Session, call: Call) -> None:
     arity(call, 0, 0, ":quit")
     session.quit = True

@@ -67,8 +67,11 @@ class Session:
         self.pending_start = 0
         self.failures = 0
         self.quit = False
+        #: at a terminal, shows a long listing one screen at a time (pydoc.pager); None: printed
+        self.pager: Callable[[str], None] | None = None
         if world is not None:
             self.attach(world)
+        self.mark_saved()
 
     # ------------------------------------------------------------------ output
     def say(self, text: str = "") -> None:
@@ -85,6 +88,33 @@ class Session:
         """Count a failure whose message is already formatted (a language diagnostic)."""
         self.failures += 1
         print(text, file=self.err)
+
+    def page(self, lines: list[str]) -> None:
+        """Say ``lines``, through the pager when there is one and they do not fit the screen."""
+        import shutil
+
+        if self.pager is not None and len(lines) > shutil.get_terminal_size().lines - 2:
+            self.flush()
+            self.pager("\n".join(lines) + "\n")
+            return
+        for line in lines:
+            self.say(line)
+
+    # ------------------------------------------------------------------ saving
+    def fingerprint(self) -> tuple:
+        """What the model is now, cheaply: it changes with every step, statement and load."""
+        m = self.learner.model
+        return (id(self.learner), self.learner.step, m.version, len(m),
+                m.lineage.number_of_edges(), len(m.scenes), tuple(m.goals),
+                tuple(sorted(m.tolerances.items())), len(m.relevance.flags()))
+
+    def mark_saved(self) -> None:
+        """The model as it is now is on disk (loaded or saved)."""
+        self._saved = self.fingerprint()
+
+    def unsaved(self) -> bool:
+        """Has the model changed since it was last loaded or saved?"""
+        return self.fingerprint() != self._saved
 
     def flush(self) -> None:
         for s in (self.out, self.err):

@@ -95,18 +95,32 @@ def run_terminal(session: Session, banner: str = "") -> int:
     )
     if banner:
         print(banner)
-    while not session.quit:
+    warned = False
+    while True:
         try:
             text = prompt.prompt([("class:prompt", PROMPT)])
         except KeyboardInterrupt:  # Ctrl-C: drop what was being typed
             session.cancel()
             continue
         except EOFError:  # Ctrl-D
-            break
-        session.feed_block(text)
-        session.finish()
-        session.flush()
-    return 0
+            session.quit = True
+        else:
+            session.feed_block(text)
+            session.finish()
+            session.flush()
+        if not session.quit:
+            continue
+        if session.unsaved() and not warned:  # say it once; leaving again leaves
+            warned = True
+            session.quit = False
+            print(UNSAVED)
+            continue
+        return 0
+
+
+#: what leaving with unsaved learning says, once
+UNSAVED = ("The model has changed since it was loaded or saved, and is not saved: ':save FILE' "
+           "keeps it. Ctrl-D or :quit again leaves without saving.")
 
 
 def main(model: str | None, world_spec: str | None, seed: int, width: int | None) -> int:
@@ -148,8 +162,12 @@ def main(model: str | None, world_spec: str | None, seed: int, width: int | None
         doc = sbl_lang.loads(text, model)
         if not put(session, doc.statements, 1, source=model, quiet=True):
             return 2
+    session.mark_saved()  # the statements of MODEL are what was loaded, not learned
     if not interactive:
         return run_script(session, sys.stdin.buffer)
+    import pydoc
+
+    session.pager = pydoc.pager
     where = f"{model}: " if model else "a new model: "
     lines = [f"sbl repl - {where}{summary(session.learner)}"]
     if world is not None:

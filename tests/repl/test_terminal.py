@@ -56,6 +56,9 @@ def test_typing_completion_and_history_in_a_pseudo_terminal(model_file: Path,
         child.send("\r")
         child.expect(r"Q1\s+active")
         child.expect("sbl> ")
+        child.send(":quit\r")  # rule Q1 is not saved: said once, then :quit again leaves
+        child.expect("is not saved: ':save FILE' keeps it")
+        child.expect("sbl> ")
         child.send(":quit\r")
         child.expect(pexpect.EOF)
     finally:
@@ -63,7 +66,54 @@ def test_typing_completion_and_history_in_a_pseudo_terminal(model_file: Path,
     assert child.exitstatus == 0
     entries = [ln[1:] for ln in history.read_text().splitlines() if ln.startswith("+")]
     assert entries == [":explain F1.1.1", "rule Q1: (white, %, 0)", "-> left -> (white, x>).",
-                       ":rules action=left", ":quit"]
+                       ":rules action=left", ":quit"]  # the same line twice is kept once
+
+
+def test_ctrl_d_with_unsaved_learning_says_so_and_saving_silences_it(tmp_path: Path) -> None:
+    env = dict(os.environ, TERM="xterm", SBL_HISTORY="", PROMPT_TOOLKIT_NO_CPR="1",
+               COLUMNS="120", LINES="40")
+    child = pexpect.spawn(sys.executable, ["-m", "engine", "repl", "--world", str(WALKTHROUGH_WORLD)],
+                          env=env, dimensions=(40, 120), encoding="utf-8", timeout=30,
+                          cwd=str(tmp_path))
+    try:
+        child.expect("sbl> ")
+        child.send(":step forward\r")
+        child.expect("created   F1")
+        child.expect("sbl> ")
+        child.sendcontrol("d")  # learned and not saved: said, and the REPL stays
+        child.expect("is not saved: ':save FILE' keeps it")
+        child.expect("sbl> ")
+        child.send(":save m.sbl\r")
+        child.expect("saved m.sbl")
+        child.expect("sbl> ")
+        child.sendcontrol("d")  # saved: leaves at once
+        child.expect(pexpect.EOF)
+        assert "is not saved" not in child.before
+    finally:
+        child.close(force=True)
+    assert child.exitstatus == 0
+    assert (tmp_path / "m.sbl").read_text().startswith("model:")
+
+
+def test_a_long_rule_table_goes_through_the_pager(walkthrough: Learner,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+    import os as _os
+    import shutil
+
+    monkeypatch.setattr(shutil, "get_terminal_size", lambda fallback=None: _os.terminal_size((100, 12)))
+    out = io.StringIO()
+    paged: list[str] = []
+    session = Session(walkthrough, out=out, err=out, interactive=True)
+    session.pager = paged.append
+    session.feed(":rules")
+    assert len(paged) == 1 and paged[0].startswith("name ") and "F1.1.1" in paged[0]
+    assert out.getvalue() == ""
+    session.feed(":rules action=left status=rejected")  # a short table is printed as is
+    assert len(paged) == 1 and out.getvalue()
+    plain = Session(walkthrough, out=io.StringIO(), interactive=False)  # piped: no pager
+    plain.feed(":rules")
+    assert plain.out.getvalue().startswith("name ")
 
 
 def _complete(session: Session, text: str) -> list[str]:
