@@ -398,8 +398,8 @@ def _goals(session: Session, call: Call) -> None:
 @command("graph", ":graph RULE [--out FILE]", "the lineage around a rule as DOT or PNG",
          "The rule, its ancestors and descendants, its sibling and the other parents of its "
          "descendants, with an edge per rewrite (operation, step, cause). FILE ending in .dot "
-         "gets DOT text (for Graphviz: dot -Tsvg), .png a picture drawn with matplotlib; without "
-         "--out the DOT text is printed.", ":graph F1.1.1 --out f111.png",
+         "gets DOT text (for Graphviz: dot -Tsvg), .png a picture drawn with matplotlib (a row per "
+         "generation, rule text on the boxes, a legend); without --out the DOT text is printed.", ":graph F1.1.1 --out f111.png",
          args=("rule", "option", "file"))
 def _graph(session: Session, call: Call) -> None:
     from . import graph
