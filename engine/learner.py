@@ -314,7 +314,20 @@ class Learner:
             names = cyc.names()
             self.last_surprise = SurpriseReport(step, action, names[0], names[1], tuple(entries),
                                                 judged)
+        if len(model.scenes) > model.scenes_due:  # bounded over a lifetime (issue 37)
+            model.collect_scenes(self.surprise_scenes())
         return events
+
+    def surprise_scenes(self) -> set[str]:
+        """The scenes the last surprise report names (kept when scenes are collected)."""
+        s = self.last_surprise
+        if s is None:
+            return set()
+        names = {s.before, s.after}
+        for e in s.entries:
+            if e.base:
+                names.update(e.base)
+        return names
 
     def _judge(self, after: SceneDict) -> str | None:
         """A surprise is good when the scene after reaches a goal, else bad (no goals: None)."""

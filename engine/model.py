@@ -9,7 +9,8 @@ Scenes are stored once, by name, and rules refer to them by name.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import re
+from collections.abc import Iterable, Iterator
 from dataclasses import replace
 from operator import attrgetter
 from typing import Any
@@ -38,6 +39,16 @@ _SHORT_RUN = 4
 
 #: a new matching block is compiled once its plan has been used this many times
 COMPILE_AFTER = 8
+
+#: purged rules whose records the lineage keeps: the most recently purged ones. An older one
+#: is dropped with its lineage edges (what ``:why`` and ``sbl explain`` tell of it is lost, and
+#: a rule split from it no longer names it as its parent); nothing the engine decides reads them.
+PURGED_KEPT = 1000
+#: the engine's scenes are collected once the store holds this many more than it kept last time
+SCENE_SLACK = 256
+#: the names the engine gives the scenes it stores (``t{step}``, ``t{step}_{k}``); only these
+#: are ever dropped, a scene a user or a world named stays
+ENGINE_SCENE = re.compile(r"t\d+(?:_\d+)?")
 
 
 class _Plan:
@@ -304,6 +315,9 @@ class Model:
         self.lineage: nx.DiGraph = nx.DiGraph()
         self.scenes: dict[str, Scene] = {}
         self._scene_dicts: dict[str, SceneDict] = {}
+        #: collect the engine's scenes once the store holds more than this many
+        self.scenes_due = SCENE_SLACK
+        self._purged: dict[str, None] = {}  # purged rules in the order purged (an ordered set)
         self.relevance = RelevanceTable()
         self.goals: list[Goal] = []
         self.prefixes: dict[str, str] = {}
@@ -572,6 +586,41 @@ class Model:
         if sd is not None:
             self._scene_dicts[name] = sd
 
+    def referenced_scenes(self) -> set[str]:
+        """The scenes something refers to: a rule of the store (its base and surprised
+        scenes), a lineage node or edge (a purged rule's too)."""
+        keep: set[str] = set()
+        for rs in self._rules.values():
+            if rs.base:
+                keep.update(rs.base)
+            if rs.surprise:
+                keep.update(rs.surprise)
+        for _, d in self.lineage.nodes(data="scenes"):
+            if d:
+                keep.update(d)
+        for _, _, d in self.lineage.edges(data="scenes"):
+            if d:
+                keep.update(d)
+        return keep
+
+    def droppable_scenes(self, keep: Iterable[str] = ()) -> list[str]:
+        """The engine's scenes that nothing refers to (nor ``keep``): what :meth:`collect_scenes`
+        drops and a saved model leaves out."""
+        held = self.referenced_scenes()
+        held.update(keep)
+        return [n for n in self.scenes if n not in held and ENGINE_SCENE.fullmatch(n)]
+
+    def collect_scenes(self, keep: Iterable[str] = ()) -> int:
+        """Drop the engine's scenes no rule, lineage record or ``keep`` refers to, so that the
+        store stays bounded over a lifetime; a scene a user or a world named stays. Returns
+        how many were dropped; the next collection is due at twice what stays (plus slack)."""
+        gone = self.droppable_scenes(keep)
+        for n in gone:
+            del self.scenes[n]
+            self._scene_dicts.pop(n, None)
+        self.scenes_due = 2 * len(self.scenes) + SCENE_SLACK
+        return len(gone)
+
     # ---- writing
     def insert(self, rs: RuleState, lineage: dict[str, Any] | None = None) -> RuleState:
         """Put a new rule into the store, its indexes and the lineage graph."""
@@ -702,6 +751,17 @@ class Model:
         node["status"] = "purged"
         node["purged"] = {"step": step, "reason": reason, "was": rs.status}
         node["rule"] = rs.rule
+        self.note_purged(rs.name)
+
+    def note_purged(self, name: str) -> None:
+        """``name``'s lineage node is a purged rule's record; beyond :data:`PURGED_KEPT` of
+        them the oldest purged goes, with its lineage edges."""
+        self._purged[name] = None
+        while len(self._purged) > PURGED_KEPT:
+            oldest = next(iter(self._purged))
+            del self._purged[oldest]
+            if oldest in self.lineage:
+                self.lineage.remove_node(oldest)
 
     def set_tolerances(self, tol: Tolerances) -> None:
         """Change the tolerances and recompile every rule with them."""

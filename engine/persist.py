@@ -102,7 +102,8 @@ def dumps(learner: Learner) -> str:
         _f("seen", *(_w(f) for f in sorted(rel.seen))),
         _f("changed", *(_w(f) for f in sorted(rel.changed))),
     )))
-    out.extend(model.scenes.values())
+    dropped = set(model.droppable_scenes(learner.surprise_scenes()))  # referred to by nothing
+    out.extend(sc for n, sc in model.scenes.items() if n not in dropped)
     states = list(model)
     out.extend(r.statement() for r in states)
     for r in states:
@@ -455,6 +456,9 @@ def loads(text: str, source: str | None = None) -> Learner:
         if surprised:
             data["surprised"] = surprised
         model.link(parent, rec.name, **data)
+    for name in sorted((n for n, d in model.lineage.nodes(data="status") if d == "purged"),
+                       key=lambda n: model.lineage.nodes[n]["purged"]["step"]):
+        model.note_purged(name)  # the oldest beyond the cap go, as when they were purged
 
     for rec in records["relevance"]:
         if rec.name is None:
@@ -508,8 +512,11 @@ def _read_fate(rd: _Reader, rec: Record) -> dict[str, Any] | None:
 
 
 def state(learner: Learner) -> dict[str, Any]:
-    """A structural picture of the whole state, for comparing two learners (save/load equality)."""
+    """A structural picture of the whole state, for comparing two learners (save/load equality).
+
+    The engine's scenes that nothing refers to are left out, as a saved model leaves them."""
     m = learner.model
+    dropped = set(m.droppable_scenes(learner.surprise_scenes()))
     return {
         "step": learner.step,
         "config": (learner.config.fail_limit, learner.config.revise_advice,
@@ -522,7 +529,7 @@ def state(learner: Learner) -> dict[str, Any]:
         "nodes": {n: dict(d) for n, d in m.lineage.nodes(data=True)},
         "edges": {(u, v): {k: x for k, x in d.items() if k != "n"} for u, v, d in m.edges()},
         "edge_order": [(u, v) for u, v, _ in m.edges()],
-        "scenes": dict(m.scenes),
+        "scenes": {n: sc for n, sc in m.scenes.items() if n not in dropped},
         "relevance": m.relevance.key(),
         "goals": list(m.goals),
         "surprise": learner.last_surprise,

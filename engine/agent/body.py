@@ -37,7 +37,9 @@ class Body:
     ``sensors`` is the world's declared sensor metadata (``world.sensor_metadata``
     when it offers it): ``image``, the camera image's (width, height) in pixels;
     ``measured``, whether percepts are measurements (noisy, compared with the
-    arena's tolerances) rather than symbols (compared exactly). A world that
+    arena's tolerances) rather than symbols (compared exactly); ``ranges``, the
+    (low, high) of percept attributes (``{"x": (0, 6), "range.value": (0, 6)}``),
+    which scale distances and tolerances (:meth:`span`). A world that
     offers no goal signal gives ``goal`` False throughout.
     """
 
@@ -96,10 +98,31 @@ class Body:
         im = self.sensors.get("image")
         return (float(im[0]), float(im[1])) if im else None
 
+    def span(self, obj: str, attr: str) -> float | None:
+        """The declared span (high - low) of a percept attribute, for scaling only: the
+        world's ``ranges`` (``"obj.attr"`` first, then ``attr``), else the image's width (x),
+        height (y) and area (size); None when the sensors declare none."""
+        return declared_span(self.sensors, obj, attr)
+
     @property
     def measured(self) -> bool:
         """Whether percepts are noisy measurements (a camera, an IR sensor) rather than symbols."""
         return bool(self.sensors.get("measured", False))
+
+
+def declared_span(sensors: Mapping[str, Any], obj: str, attr: str) -> float | None:
+    """See :meth:`Body.span`."""
+    ranges = sensors.get("ranges") or {}
+    for key in (f"{obj}.{attr}", attr):
+        r = ranges.get(key)
+        if r is not None:
+            lo, hi = float(r[0]), float(r[1])
+            return hi - lo if hi > lo else None
+    im = sensors.get("image")
+    if im:
+        w, h = float(im[0]), float(im[1])
+        return {"x": w, "y": h, "size": w * h}.get(attr)
+    return None
 
 
 class Witness:

@@ -5,7 +5,9 @@ one per kind of view (a scene is added only if no similar one is listed);
 meeting a similar scene on the goal counts a success, reaching a listed scene
 without the goal signal counts a failure. The agent tracks the scene with the
 best success ratio; when every listed scene has been tried in vain it
-concludes that the goal moved. With ``forget_moved`` the scenes listed when it
+concludes that the goal moved, unless the failures were at look-alikes: views that
+came without the goal signal before, while the goal stayed (each failure's
+``chance``; the conclusion needs their product at most ``moved_chance``). With ``forget_moved`` the scenes listed when it
 concluded so are forgotten for tracking (the paper, §1: the robot "will first be
 surprised and then gradually forget the old goal") until one is met on the goal
 again: after a second move only the scenes found since the first are tried (off
@@ -25,28 +27,36 @@ from sbl_lang.terms import Goal, Percept, Scene
 class Similarity:
     """When a scene counts as the same view as a goal scene.
 
-    Sizes and scalar values compare relatively, locations absolutely (in
-    pixels); an object present in one and not the other makes them different.
+    Sizes and scalar values compare relatively, locations absolutely; an object
+    present in one and not the other makes them different. The absolute
+    tolerances are in the units of a 160 x 120 image (``reference``): ``xy_abs``
+    pixels, ``value_abs`` on a span of 200; given the span the world declares for
+    an attribute (``span``), they scale to it, so 14 pixels of 160 are 0.53 of a
+    column in a view 7 cells wide.
     """
 
     size_rel: float = 0.35
     value_rel: float = 0.25
     value_abs: float = 4.0
     xy_abs: float = 14.0
+    #: the spans of x, y and a value that the absolute tolerances are written for
+    reference: tuple[float, float, float] = (160.0, 120.0, 200.0)
 
-    def close(self, attr: str, a: float, b: float) -> bool:
+    def close(self, attr: str, a: float, b: float, span: float | None = None) -> bool:
         if attr in ("x", "y"):
-            return abs(a - b) <= self.xy_abs
+            ref = self.reference[0] if attr == "x" else self.reference[1]
+            return abs(a - b) <= self.xy_abs * (span / ref if span else 1.0)
         if attr == "size":
             return abs(a - b) <= self.size_rel * max(abs(a), abs(b), 1.0)
-        return abs(a - b) <= max(self.value_abs, self.value_rel * max(abs(a), abs(b)))
+        tol = self.value_abs * (span / self.reference[2] if span else 1.0)
+        return abs(a - b) <= max(tol, self.value_rel * max(abs(a), abs(b)))
 
 
 @dataclass(frozen=True)
 class GoalEvent:
     """What happened to the goal list, for the event log."""
 
-    kind: str  # goal-added | goal-success | goal-failure | goal-moved | goal-tracking
+    kind: str  # goal-added | goal-success | goal-failure | goal-moved | goal-doubted | goal-tracking
     goal: str | None
     step: int
     detail: str = ""
@@ -76,6 +86,8 @@ class GoalList:
     goals: list[Goal]
     similarity: Similarity = field(default_factory=Similarity)
     features: Callable[[str, str], bool] = lambda obj, attr: True
+    #: the span of an attribute the tolerances scale to (None: the reference image's)
+    spans: Callable[[str, str], float | None] = lambda obj, attr: None
     tried: set[str] = field(default_factory=set)
     failed: set[str] = field(default_factory=set)
     moved: bool = False
@@ -87,6 +99,14 @@ class GoalList:
     #: whether a scene given up (not reached in the tracking budget) counts towards "moved";
     #: False: only scenes reached without the signal (failed) do, the paper's "tried"
     give_ups_conclude: bool = True
+    #: the chance, by what the agent has seen, that every failure since the goal was last met
+    #: happened with the goal still in place (the product of each failure's ``chance``)
+    evidence: float = 1.0
+    #: the goal is concluded moved when every scene was tried in vain and ``evidence`` is at
+    #: most this; otherwise the scenes are tried again (a look-alike is no proof of a move)
+    moved_chance: float = 0.25
+    #: every scene was tried in vain at look-alikes this trial: search, believing nothing moved
+    doubted: bool = False
 
     # ---- similarity
     def _view(self, percepts: Iterable[Percept]) -> dict[str, dict[str, float]]:
@@ -104,7 +124,7 @@ class GoalList:
         for obj, attrs in b.items():
             for attr, v in attrs.items():
                 w = a[obj].get(attr)
-                if w is not None and not self.similarity.close(attr, w, v):
+                if w is not None and not self.similarity.close(attr, w, v, self.spans(obj, attr)):
                     return False
         return True
 
@@ -128,8 +148,10 @@ class GoalList:
     def on_goal(self, scene: Scene, step: int) -> GoalEvent:
         """The goal signal is on in this scene: add it or count a success."""
         self.moved = False
+        self.doubted = False
         self.tried.clear()
         self.failed.clear()
+        self.evidence = 1.0
         g = self.find_similar(scene)
         if g is not None:
             self.stale.discard(g.name)
@@ -141,8 +163,14 @@ class GoalList:
         self._replace(g, new)
         return GoalEvent("goal-success", g.name, step, f"successes {new.successes} failures {new.failures}")
 
-    def on_reached_without_goal(self, name: str, step: int) -> list[GoalEvent]:
-        """A tracked goal scene was reached but no goal signal came: a failure."""
+    def on_reached_without_goal(self, name: str, step: int, chance: float = 0.0) -> list[GoalEvent]:
+        """A tracked goal scene was reached but no goal signal came: a failure.
+
+        ``chance`` is how often this view came without the goal signal before while the goal
+        stayed where it was (the agent's count at the place, engine/agent/life.py): 0 for a
+        view only ever seen on the goal, whose failure is the paper's proof of a move; near
+        1 for a look-alike of a view elsewhere, whose failure proves little."""
+        self.evidence *= min(max(float(chance), 0.0), 1.0)
         out: list[GoalEvent] = []
         for g in self.goals:
             if g.name == name:
@@ -163,7 +191,15 @@ class GoalList:
         signal (failed): not reaching a scene says nothing of where the goal is."""
         done = self.tried if self.give_ups_conclude else self.failed
         if self.goals and all(g.name in done or self.forgotten(g.name) for g in self.goals):
-            return [self._conclude_moved(step)]
+            if self.evidence <= self.moved_chance:
+                return [self._conclude_moved(step)]
+            # every scene tried, but at look-alikes: no proof of a move. The scenes and their
+            # counts stay as they are; the agent searches elsewhere for the rest of the trial
+            self.doubted = True
+            return [GoalEvent("goal-doubted", None, step,
+                              f"every goal scene tried in vain, but where views like them came "
+                              f"without the goal before (chance {self.evidence:.2f}): not moved; "
+                              "searching this trial")]
         return []
 
     def forgotten(self, name: str) -> bool:
@@ -184,8 +220,11 @@ class GoalList:
         return GoalEvent("goal-moved", None, step, f"all {len(self.goals)} goal scenes tried in vain")
 
     def give_up(self, name: str, step: int) -> list[GoalEvent]:
-        """A goal scene the planner could not reach in its budget counts as tried, not failed."""
+        """A goal scene the planner could not reach in its budget counts as tried, not failed
+        (and, with ``give_ups_conclude``, as evidence of a move)."""
         self.tried.add(name)
+        if self.give_ups_conclude:
+            self.evidence = 0.0
         if self.current == name:
             self.current = None
         return self._moved_if_all_tried(step)
@@ -194,7 +233,7 @@ class GoalList:
         """The untried goal scene with the best success ratio (ties: more successes, then name),
         not forgotten."""
         candidates = [g for g in self.goals if g.name not in self.tried and not self.forgotten(g.name)]
-        if not candidates or self.moved:
+        if not candidates or self.moved or self.doubted:
             return None
         return max(candidates, key=lambda g: (success_ratio(g), g.successes, _neg_name(g.name)))
 

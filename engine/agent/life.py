@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from itertools import product
 from typing import Any
 
@@ -43,7 +43,8 @@ from .goals import GoalEvent, GoalList, Similarity, matches
 from .oscillation import OscillationDetector, scene_key
 from .planner import PlanConfig, Planner
 
-#: tolerances for the arena's percepts: pixel areas, pixel locations, IR readings
+#: tolerances for the arena's percepts: pixel areas, pixel locations (a 160 x 120 image), IR
+#: readings (a span of 200); scaled to the spans a world declares
 ARENA_TOLERANCES = {"size": 400, "x": 4, "y": 4, "value": 6}
 #: causes kept per surprise in a life-long run (the engine's default, None, keeps all)
 AGENT_MAX_CAUSES = 1
@@ -54,7 +55,13 @@ def learner_config_for(world: Any) -> LearnerConfig:
     sensors declare measured percepts, exact comparisons for symbolic ones; one pair per
     surprise (docs/agent.md)."""
     body = world if isinstance(world, Body) else Body(world)
-    tol = dict(ARENA_TOLERANCES) if body.measured else {"size": 0, "x": 0, "y": 0, "value": 0}
+    if body.measured:  # the arena's, scaled to the spans the sensors declare
+        ref = {"size": 160.0 * 120.0, "x": 160.0, "y": 120.0, "value": 200.0}
+        tol = {k: v * ((span / ref[k]) if (span := body.span("", k)) else 1.0)
+               for k, v in ARENA_TOLERANCES.items()}
+        tol = {k: (int(v) if float(v).is_integer() else v) for k, v in tol.items()}
+    else:
+        tol = {"size": 0, "x": 0, "y": 0, "value": 0}
     return LearnerConfig(tolerances=tol, max_causes=AGENT_MAX_CAUSES)
 
 
@@ -157,9 +164,6 @@ class Agent:
         self.body = body if isinstance(body, Body) else Body(body)
         self.witness = witness
         self.config = config or AgentConfig()
-        image = self.body.image
-        if image is not None and (self.config.plan.width, self.config.plan.height) != image:
-            self.config = replace(self.config, plan=replace(self.config.plan, width=image[0], height=image[1]))
         self.learner = learner or Learner(learner_config_for(self.body))
         if self.config.streams == "split":
             acting, spare = np.random.SeedSequence(self.config.seed).spawn(2)
@@ -171,10 +175,12 @@ class Agent:
         self.explorer = Explorer(self.rng)
         self.goals = GoalList(self.learner.model.goals, self.config.similarity, self._relevant_anywhere,
                               forget_moved=self.config.forget_moved,
-                              give_ups_conclude=self.config.give_ups_conclude)
+                              give_ups_conclude=self.config.give_ups_conclude,
+                              spans=self._declared_span)
         self.planner = Planner(self.learner, self.config.plan, self._advice_cost, self._relevant_anywhere)
-        # places measure locations over the image the sensors declare, as the planner does
-        self.planner.places.width, self.planner.places.height = self.config.plan.width, self.config.plan.height
+        # distances and tolerances scale by the spans the sensors declare (ranges, image), else
+        # by those seen (engine/agent/places.py)
+        self.planner.declared = self.body.span
         self.planner.places.optimism = self.config.place_optimism
         #: M11's oscillation between goals (and plans that undo each other), detected and
         #: logged; the agent's response is the ``patience`` count's exploratory burst
@@ -195,10 +201,18 @@ class Agent:
         self.goal_places: dict[str, set[int]] = {}
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
+        #: visits of each place with and without the goal signal, while the goal was not
+        #: concluded moved: how often a goal scene's view comes without the goal (a look-alike)
+        self._visits_on: dict[int, int] = {}
+        self._visits_off: dict[int, int] = {}
+        self._last_visit: tuple[int | None, bool] | None = None
         #: how the last action was chosen: places, rules, search, explore or given (an
         #: extension adds its own: home, sweep)
         self.via = "explore"
         self._warned_no_goal = False
+        #: the actions that, taken in the current scene, left it as it was (since it last
+        #: changed): planning and search do not choose them again here
+        self._idle: set[str] = set()
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -219,6 +233,10 @@ class Agent:
         """What counts as 'the same situation' for exploration: the same known place."""
         place = self.planner.places.place_of(scene, create=False)
         return place if place is not None else frozenset(p.name for p in scene.percepts)
+
+    def _declared_span(self, obj: str, attr: str) -> float | None:
+        """The span a tolerance scales to: the config's width and height, else the body's."""
+        return self.planner._declared(obj, attr)
 
     def _relevant_anywhere(self, obj: str, attr: str) -> bool:
         table = self.learner.model.relevance
@@ -241,6 +259,7 @@ class Agent:
     # ---- starting
     def start(self, seed: int | None = None) -> Scene:
         self.scene = self.body.reset(seed=self.config.seed if seed is None else seed)
+        self._idle = set()
         self._world_events()
         if not self.body.offers_goal and not self._warned_no_goal:
             self._warned_no_goal = True
@@ -252,8 +271,10 @@ class Agent:
 
     def next_trial(self) -> Scene:
         self.scene = self.body.next_trial()
+        self._idle = set()
         self._world_events()
         self.goals.tried.clear()
+        self.goals.doubted = False
         self.goals.current = None
         self._reset_tracking()
         self.oscillation.reset()
@@ -305,8 +326,11 @@ class Agent:
             step = self._given_choice(allowed)
             if step is not None:
                 return step, True, None
-        if not explore_only and self.goals.moved:
-            step = self._search(scene, actions)
+        # an action that left this very scene unchanged is not planned or searched again here
+        # (it would be again and again: 593 forwards into a wall, issue 35)
+        moving = tuple(a for a in actions if a not in self._idle) or actions
+        if not explore_only and (self.goals.moved or self.goals.doubted):
+            step = self._search(scene, moving)
             if step is not None:
                 self.via = "search"
                 return step, True, None
@@ -317,7 +341,7 @@ class Agent:
                 if self._burst > 0:
                     self._burst -= 1
                 elif self._stale <= self.config.patience:
-                    plan = self.planner.plan(scene, target, actions, targets=self._targets(target))
+                    plan = self.planner.plan(scene, target, moving, targets=self._targets(target))
                 if plan is not None:
                     self._progress(plan)
                     seen = self.oscillation.observe(
@@ -410,6 +434,8 @@ class Agent:
         if ev.kind == "goal-moved":
             self._searched = set()
             self._goal_moved()
+        elif ev.kind == "goal-doubted":
+            self._searched = set()
         self.emit({**ev.to_dict(), "kind": ev.kind})
 
     # ---- the cycle
@@ -437,6 +463,10 @@ class Agent:
         for e in events:
             self.emit(e.to_dict())
         self.scene = after
+        if after == before:
+            self._idle.add(action)
+        else:
+            self._idle.clear()
         if target is not None:
             self._tracking_steps += 1
         on_goal = self.body.goal
@@ -444,6 +474,11 @@ class Agent:
         self._acted(before, action, after, on_goal, place)
         if place is not None:
             self._searched.add(place)
+        pending = None
+        if place is not None and not self.goals.moved and (place, on_goal) != self._last_visit:
+            # a visit counts once however long the agent stays (an ended episode holds still)
+            pending = (place, self._visits_on if on_goal else self._visits_off)
+        self._last_visit = (place, on_goal)
         if on_goal:
             ev = self.goals.on_goal(after, self.body.step)
             self._goal_event(ev)
@@ -468,11 +503,15 @@ class Agent:
                 if (g is not None and n not in self.goals.failed and place is not None and place in ps
                         and self.goals.similar(after, g)):
                     reached.append(n)
+            on, off = self._visits_on.get(place, 0), self._visits_off.get(place, 0)
+            chance = off / (on + off) if place is not None and on + off else 0.0
             for name in reached:
-                for ev in self.goals.on_reached_without_goal(name, self.body.step):
+                for ev in self.goals.on_reached_without_goal(name, self.body.step, chance):
                     self._goal_event(ev)
             if reached:
                 self._reset_tracking()
+        if pending is not None:  # counted after the failure's chance was read
+            pending[1][pending[0]] = pending[1].get(pending[0], 0) + 1
         return StepRecord(self.body.step, self.body.trial, action, planned, target, on_goal, surprised, events)
 
     # ---- runs

@@ -29,6 +29,8 @@ import numpy as np
 from sbl_lang.terms import Scene
 
 ATTRS = ("size", "x", "y", "value")
+#: the spans a place graph made without a body measures by: a 160 x 120 image
+REFERENCE_SPANS = {"x": 160.0, "y": 120.0, "size": 160.0 * 120.0}
 
 
 @dataclass
@@ -42,8 +44,13 @@ class PlaceGraph:
     radius: float = 0.35
     presence: float = 1.0
     unreliability: float = 1.0
-    width: float = 160.0
-    height: float = 120.0
+    #: the declared span of an attribute (None: not declared), ``declared(obj, attr)``; the
+    #: agent passes its body's (engine/agent/body.py); a graph made alone measures as in a
+    #: 160 x 120 image. An attribute with no declared span is scaled by the span seen so far
+    #: (a value by ``value_span``)
+    declared: Callable[[str, str], float | None] = lambda obj, attr: REFERENCE_SPANS.get(attr)
+    #: the span of a scalar ``value`` that no range declares
+    value_span: float = 200.0
     features: Callable[[str, str], bool] = lambda obj, attr: True
     objects: list[str] = field(default_factory=list)
     _present: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
@@ -67,6 +74,11 @@ class PlaceGraph:
     _recent: dict = field(default_factory=dict)
     _version: int = 0
     _steps: dict = field(default_factory=dict)
+    #: the spans of every object's attributes and the places' scaled values, kept until they change
+    _spans: np.ndarray | None = None
+    _scaled: np.ndarray | None = None
+    #: the lowest and highest raw value seen of each attribute (for spans no range declares)
+    _seen: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return self._present.shape[0]
@@ -84,6 +96,7 @@ class PlaceGraph:
             [self._present.reshape(n, old), np.zeros((n, k), dtype=bool)], axis=1)
         self._vals = np.concatenate(
             [self._vals.reshape(n, old, len(ATTRS)), np.full((n, k, len(ATTRS)), np.nan)], axis=1)
+        self._spans = self._scaled = None
 
     def vector(self, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         self._grow(p.name for p in scene.percepts)
@@ -96,8 +109,55 @@ class PlaceGraph:
             for k, v in p.attrs:
                 if k in ATTRS:
                     j = ATTRS.index(k)
-                    vals[i, j] = _scale(k, float(v), self.width, self.height)
+                    vals[i, j] = float(v)
+                    self._see(k, float(v))
         return present, vals
+
+    # ---- scales
+    def _see(self, attr: str, v: float) -> None:
+        lo, hi = self._seen.get(attr, (v, v))
+        if v < lo or v > hi:
+            self._seen[attr] = (min(lo, v), max(hi, v))
+            self._spans = self._scaled = None
+        elif attr not in self._seen:
+            self._seen[attr] = (v, v)
+
+    def span(self, obj: str, attr: str) -> float:
+        """The span an attribute is scaled by: the declared one, else (a value) ``value_span``,
+        else the span seen so far (at least 1)."""
+        d = self.declared(obj, attr)
+        if d is not None and d > 0:
+            return float(d)
+        if attr == "value":
+            return self.value_span
+        lo, hi = self._seen.get(attr, (0.0, 0.0))
+        return max(hi - lo, 1.0)
+
+    def _span_array(self) -> np.ndarray:
+        m = len(self.objects)
+        if self._spans is None or self._spans.shape[0] != m:
+            self._spans = np.array([[self.span(o, a) for a in ATTRS] for o in self.objects],
+                                   dtype=float).reshape(m, len(ATTRS))
+            self._scaled = None
+        return self._spans
+
+    def _scale_vals(self, vals: np.ndarray) -> np.ndarray:
+        """Raw values (..., objects, attributes) in the measure of distances: a size as
+        ``log(size + span/384) / 2`` (50 pixels in a 160 x 120 image), every other
+        attribute over its span."""
+        spans = self._span_array()
+        m = vals.shape[-2]
+        spans = spans[:m]
+        out = vals / spans
+        j = ATTRS.index("size")
+        out[..., j] = np.log(np.maximum(vals[..., j], 0.0) + spans[:, j] / 384.0) / 2.0
+        return out
+
+    def _places_scaled(self) -> np.ndarray:
+        self._span_array()
+        if self._scaled is None or self._scaled.shape != self._vals.shape:
+            self._scaled = self._scale_vals(self._vals.reshape(len(self), len(self.objects), len(ATTRS)))
+        return self._scaled
 
     def _mask(self) -> tuple[np.ndarray, np.ndarray]:
         """Which objects and which of their attributes count (relevance may change)."""
@@ -111,14 +171,16 @@ class PlaceGraph:
         if len(self) == 0:
             return np.zeros(0)
         present, vals = self._padded(present, vals)
-        return self._distance(self._present, self._vals, present, vals)
+        return self._distance(self._present, self._places_scaled(), present, self._scale_vals(vals))
 
     def between(self, a: Scene, b: Scene) -> float:
         """The scene distance between two scenes, in the measure places are made with."""
         pa, va = self.vector(a)
         pb, vb = self.vector(b)
         pa, va = self._padded(pa, va)
-        return float(self._distance(pa[None, :], va[None, :, :], pb, vb)[0])
+        pb, vb = self._padded(pb, vb)
+        return float(self._distance(pa[None, :], self._scale_vals(va)[None, :, :], pb,
+                                    self._scale_vals(vb))[0])
 
     def _padded(self, present: np.ndarray, vals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A scene vector made before objects were added, widened to every object known now."""
@@ -149,6 +211,7 @@ class PlaceGraph:
         n = len(self)
         self._present = np.vstack([self._present.reshape(n, m), present[None, :]])
         self._vals = np.concatenate([self._vals.reshape(n, m, len(ATTRS)), vals[None, :, :]], axis=0)
+        self._scaled = None
         self.visits.append(0)
         return len(self) - 1
 
@@ -322,6 +385,9 @@ class PlaceGraph:
         they look like the current scene, for the action whose known outcomes
         from them are closest to the goal. Returns the action and its
         expected cost to the goal, or None when no known place near here leads there.
+        An action whose every known outcome from a place is that place (a self-loop: a
+        ``forward`` into a wall) gets no vote from it, so a place with nothing else known
+        gives no step rather than the same idle action again and again.
         """
         if not targets or len(self) == 0:
             return None
@@ -348,6 +414,8 @@ class PlaceGraph:
                         acc[0] += w * (1.0 + self.optimism)
                         acc[1] += w
                     continue
+                if len(out) == 1 and i in out:
+                    continue  # it only ever left the agent where it was: it cannot lead on
                 total = sum(out.values())
                 if not any(q in dist for q in out):
                     continue
@@ -363,12 +431,3 @@ class PlaceGraph:
         best = min(scores, key=lambda a: (scores[a][0] / scores[a][1], tuple(actions).index(a)))
         return best, scores[best][0] / scores[best][1]
 
-
-def _scale(attr: str, v: float, width: float, height: float) -> float:
-    if attr == "size":
-        return math.log(max(v, 0.0) + 50.0) / 2.0
-    if attr == "x":
-        return v / width
-    if attr == "y":
-        return v / height
-    return v / 200.0

@@ -77,7 +77,9 @@ class PlanConfig:
     to, the goal view; ``margin`` how much closer a plan must bring the goal to
     be worth taking; ``chains`` caps the regression chains kept per plan.
     ``place_*`` and ``use_places`` set the place layer (engine/agent/places.py);
-    ``width`` and ``height`` scale locations in the goal distance.
+    ``width`` and ``height``, when set, are the spans of ``x`` and ``y`` in the goal and
+    place distances; None (the default): the spans the world declares (its percept
+    ranges or its image, engine/agent/body.py), else those seen so far.
     ``neighbours`` is kept for old callers and no longer read.
     """
 
@@ -91,8 +93,8 @@ class PlanConfig:
     place_reach: float = 1.0
     use_places: bool = True
     place_values: str = "likely"
-    width: float = 160.0
-    height: float = 120.0
+    width: float | None = None
+    height: float | None = None
     regress_depth: int = 3
     chains: int = 24
 
@@ -337,7 +339,17 @@ class Planner:
         self._fallback: dict[tuple, float | None] = {}
         self._fallback_version = -1
         self.places = PlaceGraph(radius=self.config.place_radius, features=self.features,
-                                 values=self.config.place_values)
+                                 values=self.config.place_values, declared=self._declared)
+        #: the spans the world declares, ``(obj, attr) -> span | None`` (the agent sets its body's)
+        self.declared: Callable[[str, str], float | None] = lambda obj, attr: None
+
+    def _declared(self, obj: str, attr: str) -> float | None:
+        """A span set in the config (``width``, ``height``) first, then the world's."""
+        if attr == "x" and self.config.width is not None:
+            return float(self.config.width)
+        if attr == "y" and self.config.height is not None:
+            return float(self.config.height)
+        return self.declared(obj, attr)
 
     def remember(self, before: Scene, action: str, after: Scene) -> None:
         """Learn from a transition the agent lived through: its places and the edge between them,
@@ -362,12 +374,11 @@ class Planner:
                 v = attrs.get(attr)
                 if v is None:
                     continue
-                if attr == "x":
-                    d += abs(v - gv) / cfg.width
-                elif attr == "y":
-                    d += abs(v - gv) / cfg.height
+                if attr in ("x", "y"):
+                    d += abs(v - gv) / self.places.span(obj, attr)
                 elif attr == "size":
-                    d += abs(math.log((v + 50.0) / (gv + 50.0))) / 2.0
+                    c = self.places.span(obj, "size") / 384.0  # 50 pixels in a 160 x 120 image
+                    d += abs(math.log((v + c) / (gv + c))) / 2.0
                 else:
                     d += abs(v - gv) / max(abs(gv), abs(v), 1.0) / 2.0
         for obj in sd:

@@ -1,0 +1,88 @@
+"""Bounded over a lifetime (issue 37, item 3, D11): scenes nothing refers to are dropped,
+purged records are capped at :data:`engine.model.PURGED_KEPT`.
+
+Before: a 50,000-step corridor run kept 10,379 scenes and 7,691 purged records for 78
+live rules (a 5.04 MB model).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import engine.model as M
+from engine import Learner
+from engine.agent import Agent, AgentConfig
+from engine.experiments import run
+from engine.persist import state
+from worlds import load_world
+
+CORRIDOR = "examples/worlds/corridor.sbl"
+
+
+def _referenced_present(L: Learner) -> None:
+    model = L.model
+    missing = (model.referenced_scenes() | L.surprise_scenes()) - set(model.scenes)
+    assert not missing, f"scenes referred to but dropped: {sorted(missing)[:5]}"
+
+
+def _corridor(steps: int, seed: int = 1) -> tuple[Agent, object]:
+    world = load_world(CORRIDOR)
+    world.reset(seed=seed)
+    agent = Agent(world, config=AgentConfig(seed=seed))
+    run(agent, world, steps=steps)
+    return agent, world
+
+
+def test_scenes_nothing_refers_to_are_dropped_and_purged_records_capped(monkeypatch):
+    monkeypatch.setattr(M, "SCENE_SLACK", 16)  # collect often
+    monkeypatch.setattr(M, "PURGED_KEPT", 5)
+    agent, world = _corridor(1500)
+    L = agent.learner
+    model = L.model
+    assert world.step >= 1500
+    _referenced_present(L)
+    held = len(model.referenced_scenes() | L.surprise_scenes())
+    assert len(model.scenes) <= 2 * held + 16 + 2  # collected: at most twice what is held
+    purged = [n for n, s in model.lineage.nodes(data="status") if s == "purged"]
+    assert len(purged) == 5, "the corridor purges more than five rules in 1,500 steps"
+    steps = sorted(model.lineage.nodes[n]["purged"]["step"] for n in purged)
+    # the saved model holds only what is referred to and the newest purged, and loads back equal
+    text = L.dumps()
+    assert text.count("\npurged ") == 5
+    L2 = Learner.loads(text)
+    assert state(L2) == state(L) and L2.dumps() == text
+    assert set(L2.model.scenes) <= set(model.scenes)
+    assert not L2.model.droppable_scenes(L2.surprise_scenes())
+    # a file holding more than the cap (written by an older version) loads with the cap's newest
+    monkeypatch.setattr(M, "PURGED_KEPT", 2)
+    L3 = Learner.loads(text)
+    kept = [n for n, s in L3.model.lineage.nodes(data="status") if s == "purged"]
+    assert sorted(L3.model.lineage.nodes[n]["purged"]["step"] for n in kept) == steps[-2:]
+
+
+def test_a_scene_a_user_named_is_never_dropped():
+    from sbl_lang import loads
+
+    L = Learner()
+    doc = loads("scene mine: red(size=3).\nscene t7: red(size=4).\nscene t7_2x: red(size=5).")
+    for sc in doc.scenes.values():
+        L.model.store_scene(sc, sc.name)
+    L.model.collect_scenes()
+    assert sorted(L.model.scenes) == ["mine", "t7_2x"]  # t7 is a name the engine gives
+
+
+@pytest.mark.slow
+def test_a_long_corridor_life_stays_bounded():
+    """Model size and scenes flat over a long life: the last quarter's model is no bigger
+    than 1.2x the second quarter's (the bound the soak benchmark checks on longer runs)."""
+    world = load_world(CORRIDOR)
+    world.reset(seed=4)
+    agent = Agent(world, config=AgentConfig(seed=4))
+    agent.start()
+    sizes, scenes = [], []
+    for _ in range(4):
+        run(agent, world, steps=6000)
+        sizes.append(len(agent.learner.dumps()))
+        scenes.append(len(agent.learner.model.scenes))
+    assert sizes[3] <= 1.2 * sizes[1] + 20_000, sizes
+    assert scenes[3] <= 2 * scenes[1] + M.SCENE_SLACK, scenes
