@@ -7,6 +7,7 @@ failure never leaves half a file behind.
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -43,6 +44,49 @@ def read_source(path: str | Path) -> str:
     return text
 
 
+#: a temporary file of ours: ``.{name}.sbl-{pid}-{random}.tmp`` (the pid of the writer)
+TEMPORARY = re.compile(r"\.(?P<name>.+)\.sbl-(?P<pid>\d+)-[A-Za-z0-9_]+\.tmp")
+
+
+def temporary_prefix(name: str) -> str:
+    """The prefix of a temporary file for ``name`` written by this process."""
+    return f".{name}.sbl-{os.getpid()}-"
+
+
+def alive(pid: int) -> bool:
+    """Is a process of that id running (so that what it is writing is not stale)?"""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, ValueError):
+        return pid > 0  # someone else's process, or no process at all
+    return True
+
+
+def remove_stale_temporaries(directory: str | Path, name: str | None = None) -> list[Path]:
+    """Remove the temporary files of ours in ``directory`` (of ``name`` only, if given) that a
+    killed writer left behind: those whose writer runs no more. Returns what was removed."""
+    gone: list[Path] = []
+    try:
+        entries = list(os.scandir(directory))
+    except OSError:
+        return gone
+    for e in entries:
+        m = TEMPORARY.fullmatch(e.name)
+        if m is None or (name is not None and m["name"] != name) or alive(int(m["pid"])):
+            continue
+        try:
+            if e.is_file(follow_symlinks=False):
+                os.unlink(e.path)
+                gone.append(Path(e.path))
+        except OSError:
+            pass
+    return gone
+
+
 def write_atomic(path: str | Path, text: str) -> None:
     """Write text to path (UTF-8, newlines as given) through a temporary file and a rename."""
     _write(path, text.encode("utf-8"))
@@ -55,10 +99,13 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
 
 def _write(path: str | Path, data: bytes) -> None:
     """The temporary file goes beside the file finally written: a symlink is followed (its
-    target is replaced, the link stays), and a new file gets mode 0644, an old one keeps its own."""
+    target is replaced, the link stays), and a new file gets mode 0644, an old one keeps its own.
+    A writer killed before the rename leaves its temporary file, named by :data:`TEMPORARY`;
+    :func:`remove_stale_temporaries` removes it, as the next write of the same file does."""
     p = Path(os.path.realpath(path)) if os.path.islink(path) else Path(path)
     directory = p.parent if str(p.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
+    fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(p.name), suffix=".tmp", dir=directory)
+    remove_stale_temporaries(directory, p.name)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
