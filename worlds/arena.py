@@ -85,6 +85,12 @@ class ArenaWorld(Clocked):
         self._trial = 1
         self._applied: tuple[Event, ...] = ()
         self._trajectory: list[list[tuple[float, float]]] = []
+        #: actions taken in this trial, and where the goal was first reached in it:
+        #: (polyline, point, actions so far), for the overhead picture
+        self._trial_actions = 0
+        self._goal_mark: tuple[int, int, int] | None = None
+        #: where the platform was before each move, with the trial it moved in
+        self._old_platforms: list[tuple[PlatformSpec, int]] = []
         self._scene: Scene | None = None
         self._image: np.ndarray | None = None
 
@@ -126,6 +132,10 @@ class ArenaWorld(Clocked):
             raise ValueError(self._unknown_action(action))
         self.physics.drive(self._effect[action], rng, self._trajectory[-1])
         self._step += 1
+        self._trial_actions += 1
+        if self._goal_mark is None and self.goal:  # the goal moment of this trial
+            line = len(self._trajectory) - 1
+            self._goal_mark = (line, len(self._trajectory[line]), self._trial_actions)
         self._applied = tuple(self._fire("step", self._step))
         return self._perceive()
 
@@ -133,6 +143,8 @@ class ArenaWorld(Clocked):
         """The next trial: its events, then the robot back at the (perhaps moved) start."""
         self._need_reset()
         self._trial += 1
+        self._trial_actions = 0
+        self._goal_mark = None
         applied = self._fire("trial", self._trial)
         self._trajectory = []
         self._place(self._start)
@@ -164,15 +176,28 @@ class ArenaWorld(Clocked):
                 return self.camera.render(x, y, h, None, self._flipped)
             return self._image
         if mode == "overhead":
-            caption = (
-                f"{self.name}  trial {self._trial}  step {self._step}  {self.describe_state()}"
-            )
-            if self.goal:
-                caption += "  on the platform"
             return draw_overhead(
-                self.spec, self.physics.pose, self._platform, self._trajectory, caption
+                self.spec, self.physics.pose, self._platform, self._trajectory,
+                self._caption(), goal_at=self._goal_mark[:2] if self._goal_mark else None,
+                old_platforms=[p for p, _ in self._old_platforms],
+                moved_at=[t for _, t in self._old_platforms],
             )
         raise ValueError(f"unknown render mode '{mode}' (modes: {', '.join(self.render_modes)})")
+
+    def _caption(self) -> str:
+        """What the overhead picture says: the trial's actions as trials.csv counts them (to the
+        platform), then the actions after it."""
+        head = f"{self.name}  trial {self._trial}: "
+        if self._goal_mark is not None:
+            k = self._goal_mark[2]
+            more = self._trial_actions - k
+            text = f"{k} action{'s' if k != 1 else ''} to the platform"
+            if more:
+                text += f", then {more} more"
+        else:
+            n = self._trial_actions
+            text = f"{n} action{'s' if n != 1 else ''}, platform not reached"
+        return head + text
 
     def describe_state(self) -> str:
         x, y, h = self.physics.pose
@@ -338,9 +363,12 @@ class ArenaWorld(Clocked):
             self._dropped[fault.name] = fault.scenes
         elif isinstance(fault, E.MovePlatform):
             try:
+                before = self._platform
                 self._platform = moved(self.spec, self._platform, fault.centre)
             except ValueError as e:
                 raise E.EventError(str(e)) from None
+            if before is not None and before != self._platform:
+                self._old_platforms.append((before, self._trial))
         elif isinstance(fault, E.MoveStart):
             assert not isinstance(fault.to, str)
             self._start = fault.to
