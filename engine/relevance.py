@@ -11,6 +11,7 @@ relearning.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING, NamedTuple
@@ -21,6 +22,16 @@ if TYPE_CHECKING:  # pragma: no cover
     from .model import Model
 
 IRRELEVANT, RELEVANT, CONSTANT = "irrelevant", "relevant", "constant"
+#: forced relevance (scenario 4) brings a feature back to an action at most this many times:
+#: a feature that is flagged irrelevant again after as many returns stays irrelevant to the
+#: action (a random sensor changes whenever nothing else does, and was forced back without
+#: end; docs/engine.md, M8)
+FORCED_RETURNS = 1
+#: flagging a feature irrelevant rejects the action's active rules that read it anywhere (in
+#: a later condition too, where splitting put it), not only those whose first condition is it
+REJECT_READERS = True
+_FORCED = "forced relevance"
+_RETURNS = re.compile(r"\(forced back (\d+) times?\)$")
 #: the action column of a constant feature: it is irrelevant to every action
 ANY_ACTION = "*"
 
@@ -127,13 +138,35 @@ def flag_irrelevant(model: Model, feature: str, action: str, step: int, reason: 
     old = table.flag(feature, action)
     if old is not None and old.state == IRRELEVANT:
         return []
+    returns = forced_returns(old)
+    if returns:  # the count of returns goes on with the flag (and with a saved model)
+        reason = f"{reason} (forced back {returns} time{'s' * (returns != 1)})"
     table.set_flag(feature, action, IRRELEVANT, step, reason)
     events: list[Event] = [RelevanceChanged(step, feature, action, IRRELEVANT, reason)]
-    active = [r for r in model.rules("active", action, feature)]
+    if REJECT_READERS:
+        active = [r for r in model.rules("active", action) if model.refers(r, feature)]
+    else:
+        active = [r for r in model.rules("active", action, feature)]
     if active:
         events += reject_rules(model, active, step, "irrelevant feature",
                                f"{feature} is irrelevant to {action}")
+        if REJECT_READERS:  # scenario 2 for the features of the rules rejected with it
+            others = dict.fromkeys(r.feature for r in active if r.feature != feature)
+            events += all_rejected(model, action, others, step)
     return events
+
+
+def forced_returns(flag: Flag | None) -> int:
+    """How many times forced relevance brought the flag's feature back to its action: kept
+    in the flag's reason (``forced relevance 2: ...`` while relevant, ``... (forced back 2
+    times)`` once irrelevant again), so that it is saved with the model."""
+    if flag is None:
+        return 0
+    if flag.state == RELEVANT and flag.reason.startswith(_FORCED):
+        head = flag.reason[len(_FORCED):].split(":", 1)[0].strip()
+        return int(head) if head.isdigit() else 1
+    m = _RETURNS.search(flag.reason)
+    return int(m.group(1)) if m else 0
 
 
 def all_rejected(model: Model, action: str, features: Iterable[str], step: int) -> list[Event]:
@@ -195,7 +228,11 @@ def forced_relevance(
         return []
     events: list[Event] = []
     for feature in dict.fromkeys(changed):
-        reason = f"forced relevance: only flagged features changed under {action}"
+        returns = forced_returns(table.flag(feature, action))
+        if returns >= FORCED_RETURNS:
+            continue  # brought back before and found irrelevant again: it stays so
+        reason = (f"{_FORCED} {returns + 1}: only flagged features changed under {action}"
+                  if returns else f"{_FORCED}: only flagged features changed under {action}")
         table.set_flag(feature, action, RELEVANT, step, reason)
         events.append(RelevanceChanged(step, feature, action, RELEVANT, reason))
         for r in model.rules(None, action):

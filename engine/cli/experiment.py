@@ -45,8 +45,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from engine.cli import UsageError
     from engine.replication import ExperimentError, experiment
-    from engine.replication.harness import (DaskExecutor, SerialExecutor, check_out, parse_seeds,
-                                            run_experiment, table_text)
+    from engine.replication.harness import (
+        DaskExecutor,
+        SerialExecutor,
+        check_out,
+        parse_seeds,
+        run_experiment,
+        table_text,
+    )
 
     try:
         module = experiment(args.name)

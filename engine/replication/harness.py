@@ -118,7 +118,7 @@ class DaskExecutor:
     An address that cannot be reached within ``timeout`` seconds is an ExperimentError."""
 
     def __init__(self, address: str | None = None, workers: int | None = None,
-                 timeout: float = 10.0) -> None:
+                 timeout: float = 5.0) -> None:
         from distributed import Client, LocalCluster
 
         self.cluster = None
