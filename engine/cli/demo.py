@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"cannot write {out / 'actions.png'} ({e.strerror or e}); the run's "
                              "other files are written") from None
     print(trial_table(result.trials))
-    print_summary(result.summary)
+    print_summary({**result.summary, **feedback.summary()})
     print(f"pictures and files in {out}/: trial_01.png ... (overhead paths), actions.png, model.sbl, "
           f"events.jsonl, trials.csv")
     if result.interrupted:

@@ -88,7 +88,7 @@ class Feedback:
     def open(self, disable: bool = False) -> None:
         from tqdm import tqdm
 
-        self.bar = tqdm(total=self.steps, unit="action", disable=self.quiet or disable or None,
+        self.bar = tqdm(total=self.steps, unit=" actions", disable=self.quiet or disable or None,
                         file=sys.stderr, dynamic_ncols=True, leave=False,
                         desc=self._desc(1))
         self.watch()
