@@ -72,6 +72,8 @@ class PlaceGraph:
     #: to lead to a place this many actions from the goal
     optimism: float = 0.0
     _recent: dict = field(default_factory=dict)
+    #: for each edge, whether each of its latest outcomes left the scene unchanged
+    _idle: dict = field(default_factory=dict)
     _version: int = 0
     _steps: dict = field(default_factory=dict)
     #: the spans of every object's attributes and the places' scaled values, kept until they change
@@ -220,16 +222,24 @@ class PlaceGraph:
         p = self.place_of(before)
         q = self.place_of(after)
         assert p is not None and q is not None
-        return self.link(p, action, q)
+        return self.link(p, action, q, idle=after == before)
 
-    def link(self, p: int, action: str, q: int) -> tuple[int, int]:
-        """Record that ``action`` led from place ``p`` to place ``q`` (the latest outcomes are kept)."""
+    def link(self, p: int, action: str, q: int, idle: bool = False) -> tuple[int, int]:
+        """Record that ``action`` led from place ``p`` to place ``q`` (the latest outcomes are kept);
+        ``idle``: it left the scene exactly as it was."""
         seen = self._recent.setdefault((p, action), deque(maxlen=self.memory))
         seen.append(q)
+        still = self._idle.setdefault((p, action), deque(maxlen=self.memory))
+        still.append(bool(idle))
         self.edges[(p, action)] = Counter(seen)
         self.visits[q] += 1
         self._version += 1
         return p, q
+
+    def idle(self, p: int, action: str) -> bool:
+        """Whether every remembered outcome of ``action`` from place ``p`` left the scene unchanged."""
+        still = self._idle.get((p, action))
+        return bool(still) and all(still)
 
     def near(self, scene: Scene, radius: float) -> list[int]:
         """The places whose first scene is within ``radius`` of a scene, nearest first."""
@@ -385,9 +395,10 @@ class PlaceGraph:
         they look like the current scene, for the action whose known outcomes
         from them are closest to the goal. Returns the action and its
         expected cost to the goal, or None when no known place near here leads there.
-        An action whose every known outcome from a place is that place (a self-loop: a
-        ``forward`` into a wall) gets no vote from it, so a place with nothing else known
-        gives no step rather than the same idle action again and again.
+        An action whose every known outcome from a place left the scene exactly as it
+        was (a ``forward`` into a wall) gets no vote from it, so a place with nothing else
+        known gives no step rather than the same idle action again and again (a step
+        that stays in a place but changes the scene still counts).
         """
         if not targets or len(self) == 0:
             return None
@@ -414,8 +425,8 @@ class PlaceGraph:
                         acc[0] += w * (1.0 + self.optimism)
                         acc[1] += w
                     continue
-                if len(out) == 1 and i in out:
-                    continue  # it only ever left the agent where it was: it cannot lead on
+                if self.idle(i, a):
+                    continue  # it only ever left the scene as it was: it cannot lead on
                 total = sum(out.values())
                 if not any(q in dist for q in out):
                     continue

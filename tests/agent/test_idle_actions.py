@@ -19,7 +19,7 @@ def _scene(size: int) -> Scene:
     return Scene(None, (Percept("red", (("size", size), ("x", 80), ("y", 40))),))
 
 
-def test_a_self_loop_is_no_step_towards_the_goal():
+def test_an_action_that_leaves_the_scene_unchanged_is_no_step_towards_the_goal():
     pg = PlaceGraph(radius=0.05)
     wall, free, goal = _scene(9000), _scene(2000), _scene(400)
     pg.add(wall, "forward", wall)  # forward into the wall: nowhere
@@ -27,6 +27,10 @@ def test_a_self_loop_is_no_step_towards_the_goal():
     targets = {pg.place_of(goal, create=False)}
     assert pg.best_action(wall, targets, ("forward",)) is None
     assert pg.best_action(free, targets, ("forward",))[0] == "forward"
+    # a step that changes the scene within the same place still counts (places alias cells)
+    near = _scene(9050)
+    pg.add(near, "forward", wall)
+    assert not pg.idle(pg.place_of(near, create=False), "forward")
 
 
 def _repeats_of_an_idle_action(log: list[dict], scenes: list[tuple[Scene, Scene]]) -> int:
