@@ -77,6 +77,11 @@ class SlamConfig:
     chunk: int = 25
     align_step: float = 2.0
     align_turn: float = 10.0
+    #: the poses solved: the last ``window`` (0: every pose of the life); older ones stay
+    #: where they were last solved, and the corners and goals solved before are held near
+    #: where they were (``held`` inches) instead of by the bearings and signals of those poses
+    window: int = 6000
+    held: float = 2.0
 
 
 @dataclass
@@ -86,6 +91,8 @@ class Solution:
     n: int
     corners: list[Key]
     stays: list[int]
+    #: the first pose solved (those before it are held where they are: the window)
+    lo: int = 0
 
 
 @dataclass
@@ -178,7 +185,8 @@ class Slam:
                 if j not in firsts:
                     p[j] = self._step(p[j - 1], j - 1)
             corners = self._place_corners(p[:end])
-            shape = Solution(end, sorted(corners), sorted({s for nd, s in self.signals if nd < end}))
+            lo = max(0, end - self.config.window) if self.config.window else 0
+            shape = Solution(end, sorted(corners), sorted({s for nd, s in self.signals if nd < end}), lo)
             x = self._solve(self._vector(p[:end], corners, shape), shape)
             self._store(x, shape)
             done = end
@@ -349,7 +357,8 @@ class Slam:
         gidx = {s: i for i, s in enumerate(shape.stays)}
         base_c, base_g = 3 * n, 3 * n + 2 * nc
         size = base_g + 2 * ng
-        mot = np.array([m for m in self.motions if m[0] + 1 < n], dtype=float).reshape(-1, 4)
+        lo = shape.lo  # poses before lo are held (the window): what touches only them is left out
+        mot = np.array([m for m in self.motions if lo <= m[0] + 1 < n], dtype=float).reshape(-1, 4)
         mi = mot[:, 0].astype(int)
         ahead = np.where(mot[:, 3] > 0, 0.0, mot[:, 1])
         turn = np.radians(mot[:, 2])
@@ -358,7 +367,7 @@ class Slam:
         sa = np.where(loose, c.loose, np.maximum(c.scale * np.abs(ahead), c.ahead_floor))
         ss = np.where(loose, c.loose, c.side)
         sh = np.hypot(math.radians(c.drift), c.scale * turn)
-        obs = [(nd, cidx[k], b) for nd, k, b in self.seen if k in cidx and nd < n]
+        obs = [(nd, cidx[k], b) for nd, k, b in self.seen if k in cidx and lo <= nd < n]
         on = np.array([o[0] for o in obs], dtype=int)
         oc = np.array([o[1] for o in obs], dtype=int)
         ob = np.array([o[2] for o in obs], dtype=float)
@@ -369,13 +378,23 @@ class Slam:
             if nd >= n:
                 continue
             if s in first:
-                ties.append((first[s], nd))
+                if nd >= lo:
+                    ties.append((first[s], nd))
             else:
                 first[s] = nd
         ta = np.array([t[0] for t in ties], dtype=int)
         tb = np.array([t[1] for t in ties], dtype=int)
         origin = np.array([3 * first.get(0, 0)])
-        signals = [(nd, s) for nd, s in self.signals if nd < n]
+        held_at = origin[0] < 3 * lo  # the origin's pose is held with the window
+        signals = [(nd, s) for nd, s in self.signals if lo <= nd < n]
+        # with a window, the corners and goals solved before are held near where they were
+        hc = [(i, self.corners[k]) for i, k in enumerate(shape.corners) if lo and k in self.corners]
+        hg = [(i, self.goals[s]) for i, s in enumerate(shape.stays) if lo and s in self.goals]
+        hci = np.array([i for i, _ in hc], dtype=int)
+        hcv = np.array([q for _, q in hc], dtype=float).reshape(-1, 2)
+        hgi = np.array([i for i, _ in hg], dtype=int)
+        hgv = np.array([q for _, q in hg], dtype=float).reshape(-1, 2)
+        sd = c.held
         sig = np.array([nd for nd, _ in signals], dtype=int)
         sg = np.array([gidx[s] for _, s in signals], dtype=int)
         st, sth, sgl = c.start, math.radians(c.start_heading), c.goal
@@ -420,10 +439,17 @@ class Slam:
                 add((p[tb, 0] - p[ta, 0]) / st, [(3 * tb, 1 / st), (3 * ta, -1 / st)])
                 add((p[tb, 1] - p[ta, 1]) / st, [(3 * tb + 1, 1 / st), (3 * ta + 1, -1 / st)])
                 add(_wrap(p[tb, 2] - p[ta, 2]) / sth, [(3 * tb + 2, 1 / sth), (3 * ta + 2, -1 / sth)])
-            o = origin // 3
-            add(p[o, 0] / 0.1, [(origin, 10.0)])  # the first start is the frame's origin
-            add(p[o, 1] / 0.1, [(origin + 1, 10.0)])
-            add(_wrap(p[o, 2]) / 0.01, [(origin + 2, 100.0)])
+            if not held_at:
+                o = origin // 3
+                add(p[o, 0] / 0.1, [(origin, 10.0)])  # the first start is the frame's origin
+                add(p[o, 1] / 0.1, [(origin + 1, 10.0)])
+                add(_wrap(p[o, 2]) / 0.01, [(origin + 2, 100.0)])
+            if len(hci):
+                add((cc[hci, 0] - hcv[:, 0]) / sd, [(base_c + 2 * hci, 1 / sd)])
+                add((cc[hci, 1] - hcv[:, 1]) / sd, [(base_c + 2 * hci + 1, 1 / sd)])
+            if len(hgi):
+                add((gg[hgi, 0] - hgv[:, 0]) / sd, [(base_g + 2 * hgi, 1 / sd)])
+                add((gg[hgi, 1] - hgv[:, 1]) / sd, [(base_g + 2 * hgi + 1, 1 / sd)])
             if len(sig):
                 add((p[sig, 0] - gg[sg, 0]) / sgl, [(3 * sig, 1 / sgl), (base_g + 2 * sg, -1 / sgl)])
                 add((p[sig, 1] - gg[sg, 1]) / sgl, [(3 * sig + 1, 1 / sgl), (base_g + 2 * sg + 1, -1 / sgl)])
@@ -432,6 +458,8 @@ class Slam:
                 return r, None
             J = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                            shape=(len(r), size)).tocsr()
+            if lo:
+                J = J[:, 3 * lo:]  # the held poses are no unknowns
             return r, J
 
         return f
@@ -452,10 +480,11 @@ class Slam:
         far off still come in, then with ``loss``."""
         f = self._residuals(shape)
         for loss in dict.fromkeys(("soft_l1", self.config.loss)):
-            x = self._descend(f, x, loss)
+            x = self._descend(f, x, loss, 3 * shape.lo)
         return x
 
-    def _descend(self, f, x: np.ndarray, loss: str) -> np.ndarray:
+    def _descend(self, f, x: np.ndarray, loss: str, held: int = 0) -> np.ndarray:
+        """Levenberg-Marquardt steps on ``x[held:]`` (the unknowns before it are held)."""
         damping = 1e-3
         r, J = f(x, True)
         cost, w = self._loss(r, loss)
@@ -465,7 +494,11 @@ class Slam:
             g = JW @ r
             scale = A.diagonal() + 1e-6
             for _ in range(8):
-                trial = x - spsolve((A + diags(damping * scale)).tocsc(), g)
+                if held:
+                    trial = x.copy()
+                    trial[held:] -= spsolve((A + diags(damping * scale)).tocsc(), g)
+                else:
+                    trial = x - spsolve((A + diags(damping * scale)).tocsc(), g)
                 new_cost, _ = self._loss(f(trial, False)[0], loss)
                 if new_cost < cost:
                     damping = max(damping / 3, 1e-7)

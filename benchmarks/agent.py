@@ -1,0 +1,133 @@
+"""A whole run near the world's floor: an arena run's cycles/s against the world's own cycle.
+
+Issue 37 (item 4): a whole ``sbl demo --seed 1`` ran at 16-26 cycles/s, about 5x the
+arena world's floor. This runs, in one process, pinned to one CPU and OpenCV to one
+thread (as benchmarks/world.py):
+
+- **the world alone**: ``world.act`` on a seeded random walk (mean shift, physics,
+  render, IR: what any agent pays per action), best of ``--repeat``;
+- **a 9-trial run** of the SBL agent (given nothing) and of ``--given odometry``, as
+  ``sbl run --seed S`` runs it (the harness's witness, hence the oracle, included: the
+  trial table's ratio needs it), its wall clock split into the world's ``act``, the
+  oracle's searches and the rest (the agent: choosing, learning, homing, the map).
+
+The ratio printed is the world's cycles/s over the run's (1.0: the agent costs nothing
+beyond its world; the target is at most 1.5), with and without the oracle's time.
+
+    python benchmarks/agent.py [--seed 2] [--trials 9] [--given none,odometry]
+                               [--world-cycles 300] [--profile FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.world import one_core
+
+
+class Timed:
+    """Wall-clock time spent in a callable (a world's ``act``, its oracle)."""
+
+    def __init__(self, fn):
+        self.fn, self.seconds, self.calls = fn, 0.0, 0
+
+    def __call__(self, *a, **kw):
+        t0 = time.perf_counter()
+        try:
+            return self.fn(*a, **kw)
+        finally:
+            self.seconds += time.perf_counter() - t0
+            self.calls += 1
+
+
+def world_rate(cycles: int, repeat: int, seed: int) -> float:
+    from worlds import load_world
+
+    w = load_world(None)
+    best = float("inf")
+    for _ in range(repeat):
+        w.reset(seed=seed)
+        pick = np.random.default_rng(seed)
+        acts = w.actions
+        t0 = time.perf_counter()
+        for _ in range(cycles):
+            w.act(acts[pick.integers(len(acts))])
+        best = min(best, time.perf_counter() - t0)
+    return cycles / best
+
+
+def run_rate(given: str | None, seed: int, trials: int, profile: str | None) -> dict[str, float]:
+    from engine.agent import AgentConfig, Witness
+    from engine.experiments import run
+    from engine.given import given_agent
+    from engine.given.homing import HomingConfig
+    from engine.repl.session import new_learner
+    from worlds import load_world
+
+    world = load_world(None)
+    world.reset(seed=seed)
+    act = world.act = Timed(world.act)
+    oracle = world.oracle = Timed(world.oracle)
+    agent = given_agent(given, world, new_learner(world), AgentConfig(seed=seed),
+                        witness=Witness(world),
+                        homing=HomingConfig() if given == "odometry" else None)
+    prof = cProfile.Profile() if profile else None
+    t0 = time.perf_counter()
+    if prof:
+        prof.enable()
+    agent.start(seed)
+    res = run(agent, world, trials=trials)
+    if prof:
+        prof.disable()
+        prof.dump_stats(profile)
+    wall = time.perf_counter() - t0
+    return {"actions": res.summary["actions"], "cycles": act.calls, "wall": wall,
+            "world": act.seconds, "oracle": oracle.seconds,
+            "reached": sum(t.reached for t in res.trials)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seed", type=int, default=2)
+    ap.add_argument("--trials", type=int, default=9)
+    ap.add_argument("--given", default="none,odometry",
+                    help="comma-separated: none (the SBL agent) and/or odometry")
+    ap.add_argument("--world-cycles", type=int, default=300)
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--profile", metavar="FILE",
+                    help="cProfile the runs to FILE.<given> (read with python -m pstats)")
+    args = ap.parse_args()
+    print(one_core())
+    floor = world_rate(args.world_cycles, args.repeat, args.seed)
+    print(f"world alone: {floor:.1f} cycles/s ({args.world_cycles} random actions, "
+          f"best of {args.repeat})")
+    for g in args.given.split(","):
+        given = None if g == "none" else g
+        r = run_rate(given, args.seed, args.trials,
+                     f"{args.profile}.{g}" if args.profile else None)
+        rate = r["cycles"] / r["wall"]
+        rest = r["wall"] - r["world"] - r["oracle"]
+        no_oracle = r["cycles"] / (r["wall"] - r["oracle"])
+        name = "SBL agent (given nothing)" if given is None else f"--given {given}"
+        print(f"\n{name}: {r['actions']} actions, {r['cycles']} world cycles in "
+              f"{args.trials} trials ({r['reached']} reached), {r['wall']:.1f} s")
+        print(f"  world act {r['world']:.1f} s ({100 * r['world'] / r['wall']:.0f} %), "
+              f"oracle {r['oracle']:.1f} s ({100 * r['oracle'] / r['wall']:.0f} %), "
+              f"the rest {rest:.1f} s ({100 * rest / r['wall']:.0f} %)")
+        print(f"  {rate:.1f} cycles/s: {floor / rate:.2f}x the world's floor "
+              f"({floor / no_oracle:.2f}x without the oracle's searches; target <= 1.5x)")
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    main()
