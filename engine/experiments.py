@@ -463,7 +463,7 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
 
     To add a file to every run's set, add it here with ``staged(name, writer)``."""
     failed: list[str] = []
-    text = agent.learner.dumps()
+    text = agent.learner.dumps() if save is not None or staging is not None else ""
     if save is not None:
         try:
             write_atomic(save, text)

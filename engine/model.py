@@ -43,7 +43,7 @@ COMPILE_AFTER = 8
 #: purged rules whose records the lineage keeps: the most recently purged ones. An older one
 #: is dropped with its lineage edges (what ``:why`` and ``sbl explain`` tell of it is lost, and
 #: a rule split from it no longer names it as its parent); nothing the engine decides reads them.
-PURGED_KEPT = 1000
+PURGED_KEPT = 200
 #: the engine's scenes are collected once the store holds this many more than it kept last time
 SCENE_SLACK = 256
 #: the names the engine gives the scenes it stores (``t{step}``, ``t{step}_{k}``); only these
