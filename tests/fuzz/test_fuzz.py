@@ -28,8 +28,8 @@ from sbl_lang import SblError
 from .strategies import example_files, mutate, mutations, saved_models, world_files
 
 LONG = int(os.environ.get("SBL_FUZZ_EXAMPLES", "25000"))
-SHORT = dict(max_examples=40, deadline=None)
-SLOW = dict(max_examples=LONG, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SHORT = {"max_examples": 40, "deadline": None}
+SLOW = {"max_examples": LONG, "deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
 
 LANGUAGE = tuple(example_files("examples"))
 
@@ -119,9 +119,8 @@ _REPL_ERROR = re.compile(r"<repl>:(\d+):(\d+): error: ")
 
 def check_repl(lines: list[str]) -> None:
     from engine.repl import Session
-    from worlds import load_world
-
     from tests.repl.helpers import WALKTHROUGH_WORLD
+    from worlds import load_world
 
     out, err = io.StringIO(), io.StringIO()
     session = Session(None, load_world(str(WALKTHROUGH_WORLD)), out=out, err=err, width=0)
