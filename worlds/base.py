@@ -27,11 +27,25 @@ class World(Protocol):
     ``oracle`` is the fewest nominal actions to the goal (None: unreachable or
     no goal). ``sensor_metadata`` (optional) is declared sensor metadata, the only thing
     beyond actions, scenes, the goal signal and the clock that an SBL agent may
-    read (SPEC §3.1; engine/agent/body.py): ``image``, the (width, height) that
-    locations refer to, and ``measured``, whether percepts are noisy
-    measurements. An action the world does not offer now raises ValueError; a bad
+    read (SPEC §3.1; engine/agent/body.py), used only to scale tolerances and
+    distances: ``image``, the (width, height) that locations refer to (x spans the
+    width, y the height, a size the area); ``ranges``, the (low, high) of percept
+    attributes, per attribute (``"x"``) or per object (``"range.value"``), which
+    override the image's; and ``measured``, whether percepts are noisy
+    measurements. An attribute no range declares is scaled by what the agent has
+    seen. An action the world does not offer now raises ValueError; a bad
     event raises :class:`worlds.events.EventError` (a ValueError). A seed is None or a
     whole number of 0 or more; any other raises ValueError (:func:`check_seed`).
+
+    Before ``reset`` only ``name``, ``render_modes``, ``actions`` and
+    ``sensor_metadata`` answer; ``act``, ``next_trial`` and ``render`` raise
+    RuntimeError. A trial ends when the harness says so (a goal reached, a budget
+    spent): a world never ends one by itself. A world bridged from Gymnasium
+    (worlds/gym) holds still after its episode terminated on the goal (the goal
+    signal stays on, actions do nothing) until ``next_trial``.
+
+    Optional members (:data:`OPTIONAL`) are read only by whom that table names, never
+    by the default SBL agent; none changes what the agent does by being present.
     """
 
     name: str
@@ -68,6 +82,19 @@ class World(Protocol):
     def render(self, mode: str) -> np.ndarray: ...
 
     def describe_state(self) -> str: ...
+
+
+#: the optional members a world may offer, and who reads them (never the default SBL agent)
+OPTIONAL: dict[str, str] = {
+    "sensor_metadata": "the agent's body: image, ranges, measured (scales only, SPEC §3.1)",
+    "goal_states": "the harness's witness (scripted worlds): where the goal is, for the records",
+    "platform": "the harness's witness (the arena): where the platform is, for the records",
+    "true_state": "the baselines' labelled privileged variant (engine/baselines, state='true')",
+    "state": "the baselines' privileged variant in a scripted world; sbl world --pose",
+    "motions": "the given-odometry extension only (engine/given, opt-in, reported apart)",
+    "lens": "the given-odometry extension only (engine/given, opt-in, reported apart)",
+    "close": "the harness, when it is done with a world bridged from Gymnasium",
+}
 
 
 def check_seed(seed: object) -> None:

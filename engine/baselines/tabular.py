@@ -13,7 +13,8 @@ measured ones (the arena's camera) each attribute binned over the span the world
 (``true_state()``, or a scripted world's ``state``): privileged, and reported as such.
 
 The reward is 1 on the goal signal and 0 otherwise; reaching the goal ends the episode
-(a terminal state, no bootstrap). Every random choice comes from one generator seeded
+(a terminal state, no bootstrap), so the random actions after a success, which start on
+the goal, teach nothing (in a Gymnasium world the episode has ended and they do nothing). Every random choice comes from one generator seeded
 with ``seed``.
 """
 
@@ -152,12 +153,13 @@ class TabularAgent:
 
     def cycle(self, explore_only: bool = False) -> bool:
         action = self.choose(explore_only)
-        before = self.state
+        before, terminal = self.state, self.body.goal
         self.scene = self.body.act(action)
         self.actions_taken += 1
         goal = self.body.goal
         self.state = self.key(self.scene)
-        self.learn(before, action, 1.0 if goal else 0.0, self.state, goal)
+        if not terminal:  # a state on the goal is terminal: nothing is learned from leaving it
+            self.learn(before, action, 1.0 if goal else 0.0, self.state, goal)
         self._log({"kind": "action", "action": action, "goal": goal, "step": self.body.step,
                    "trial": self.body.trial})
         return goal

@@ -38,6 +38,7 @@ EXPERIMENTS: dict[str, str] = {
     "e4": "engine.replication.e4",
     "e5": "engine.replication.e5",
     "e6": "engine.replication.e6",
+    "e7": "engine.replication.e7",
 }
 
 

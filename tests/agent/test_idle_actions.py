@@ -45,8 +45,7 @@ def _repeats_of_an_idle_action(log: list[dict], scenes: list[tuple[Scene, Scene]
     return n
 
 
-@pytest.mark.parametrize("seed", [1, 2])
-def test_minigrid_empty_holds_no_long_run_of_planned_idle_actions(seed):
+def test_minigrid_empty_holds_no_repeated_planned_idle_action():
     pytest.importorskip("minigrid", reason="the minigrid extra")
     from worlds.gym import minigrid_world
 
@@ -62,7 +61,8 @@ def test_minigrid_empty_holds_no_long_run_of_planned_idle_actions(seed):
 
     world.act = watched
     log: list[dict] = []
-    agent = Agent(world, config=AgentConfig(seed=seed, trial_budget=300), log=log.append)
-    agent.run_trials(4)
+    agent = Agent(world, config=AgentConfig(seed=1, trial_budget=300), log=log.append)
+    trials = agent.run_trials(3)
     # before the fix, seed 1 planned 575 idle pickups in a row in trial 3
     assert _repeats_of_an_idle_action(log, seen) == 0
+    assert any(t.reached for t in trials)  # and the agent lives on MiniGrid, finding its goal

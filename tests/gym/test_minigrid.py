@@ -8,7 +8,7 @@ minigrid = pytest.importorskip("minigrid", reason="the minigrid extra")
 
 from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
 
-from engine.agent import Agent, AgentConfig, Body
+from engine.agent import Body
 from worlds.gym import minigrid_world
 from worlds.gym.scenes import MINIGRID_COLOURS, MINIGRID_OBJECTS
 
@@ -39,10 +39,3 @@ def test_doorkey_shows_the_door_state_and_the_oracle_needs_the_key():
     door = scene.get("door_yellow")
     assert door is not None and door.get("value") == 2  # locked
     assert world.oracle() is not None and world.oracle() >= 7
-
-
-def test_the_sbl_agent_runs_on_minigrid_and_finds_the_goal():
-    world = minigrid_world("MiniGrid-Empty-6x6-v0")
-    agent = Agent(world, config=AgentConfig(seed=2, trial_budget=400))
-    trials = agent.run_trials(3)
-    assert any(t.reached for t in trials)
