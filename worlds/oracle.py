@@ -14,7 +14,10 @@ first covers the platform: the physical limit for actions per trial.
 The search depends on the pose, the platform and the actions alone (the walls are
 the oracle's spec's, which an arena never changes), so each answer is kept: a run's
 trials from one start to one platform search once (E5's nine trials, three starts,
-search three times instead of nine; the search was two thirds of a run's time).
+search three times instead of nine; the search was two thirds of a run's time). The
+answers are kept for the process too, by the arena's spec (walls, robot, camera: all
+the search reads), so that the runs of a benchmark or a test over many seeds, each with
+a world of its own, search each start and platform once (at most ``KEPT`` answers).
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ from .spec import ArenaSpec, PlatformSpec, Pose
 
 #: how close to a wall a free move may come before pymunk must drive it (inches)
 CLEARANCE = 0.05
+#: answers kept for the process, across worlds (the oldest go first beyond this many)
+KEPT = 4096
+_ANSWERS: dict[tuple, int | None] = {}
 
 
 class ArenaOracle:
@@ -72,7 +78,12 @@ class ArenaOracle:
         key = (tuple(pose), platform, tuple(actions))
         self.simulated = 0
         if key not in self._answers:
-            self._answers[key] = self._search(pose, platform, actions)
+            shared = (self.spec, self.cell, self.heading_bin, self.max_depth, *key)
+            if shared not in _ANSWERS:
+                if len(_ANSWERS) >= KEPT:
+                    del _ANSWERS[next(iter(_ANSWERS))]
+                _ANSWERS[shared] = self._search(pose, platform, actions)
+            self._answers[key] = _ANSWERS[shared]
         return self._answers[key]
 
     def _search(self, pose: Pose, platform: PlatformSpec, actions: tuple[str, ...]) -> int | None:
