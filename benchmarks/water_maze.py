@@ -4,7 +4,10 @@ Each run is what `sbl run WORLD --trials 9 --seed S` does: the SBL agent, given
 nothing (SPEC 3.1), or with ``--given odometry`` (or a variant's ``"given":
 "odometry"``) the extension given an efference copy and the camera's geometry,
 with the homing settings of a variant; ``"places": false`` runs the rules planner
-alone. One process per run, ``--jobs`` at a time. Per variant it prints:
+alone. The runs are tasks on dask.distributed, as ``sbl experiment`` runs them
+(engine/replication/harness.py): a local cluster of ``--jobs`` worker processes, or
+the cluster at ``--scheduler ADDRESS``; ``--jobs 1`` runs them in this process, the
+same runs. Per variant it prints:
 
 - the late trials (``--late``, default 5-9) over the oracle, per run: the sum of
   their actions over the sum of the oracle's, the measure of issue #5's E5 target
@@ -33,7 +36,7 @@ takes out of the comparison the noise of a chaotic run that one shared generator
 puts into every trial. A seed is a different run with each, so a saved run is
 compared only with runs of its own streams.
 
-    python benchmarks/water_maze.py [WORLD] [--seeds 1-30] [--jobs N] [--trials 9]
+    python benchmarks/water_maze.py [WORLD] [--seeds 1-30] [--jobs N] [--scheduler ADDRESS] [--trials 9]
         [--late 5-9] [--variants JSON] [--streams one|split] [--save FILE]
         [--against FILE] [--plot FILE]
 
@@ -46,7 +49,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import multiprocessing
 import os
 import signal
 import statistics
@@ -60,56 +62,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tqdm import tqdm
 
 from benchmarks.common import AGENT_KEYS, geometric_mean_t, load_world_or_exit, seed_list, variants
-from engine.agent import AgentConfig, PlanConfig, Witness
 from engine.agent.life import STREAMS
-from engine.given import given_agent
-from engine.given.homing import HomingConfig
+from engine.replication.harness import DaskExecutor, ExperimentError, SerialExecutor
+from engine.replication.water import run_one, run_variant
 from sbl_lang.files import write_atomic, write_bytes_atomic
-from worlds import load_world
 
 FORMAT = "sbl water_maze runs 1"
 
 
-def run_one(world: str | None, seed: int, settings: dict, trials: int, streams: str) -> dict:
-    """One life of ``trials`` trials: actions, oracle, reached, start and platform per trial, and
-    the goal-moved and goal-home-missed events per trial. ``streams``: AgentConfig.streams."""
-    w = load_world(world)
-    counts: dict[int, dict[str, int]] = {}
-
-    def log(e: dict) -> None:
-        if e["kind"] in ("goal-moved", "goal-home-missed"):
-            c = counts.setdefault(int(e.get("trial") or 0), {})
-            c[e["kind"]] = c.get(e["kind"], 0) + 1
-
-    given = settings.get("given")
-    homing = {k: v for k, v in settings.items() if k not in AGENT_KEYS}
-    if homing and given is None:
-        raise ValueError("homing settings need given odometry")
-    plan = PlanConfig(**{"use_places": settings.get("places", True), **settings.get("plan", {})})
-    config = AgentConfig(**{"seed": seed, "streams": streams, "plan": plan, **settings.get("agent", {})})
-    agent = given_agent(given, w, config=config, log=log, witness=Witness(w),
-                        homing=HomingConfig(**homing) if given else None)
-    rows = agent.run_trials(trials)
-    return {
-        "seed": seed,
-        "actions": [r.actions for r in rows],
-        "oracle": [r.oracle for r in rows],
-        "reached": [r.reached for r in rows],
-        "start": [r.start for r in rows],
-        "platform": [r.platform for r in rows],
-        "moved": [counts.get(r.trial, {}).get("goal-moved", 0) for r in rows],
-        "missed": [counts.get(r.trial, {}).get("goal-home-missed", 0) for r in rows],
-    }
-
-
-def _job(job: tuple) -> tuple[str, int, dict]:
-    name, seed, world, settings, trials, streams = job
-    return name, seed, run_one(world, seed, settings, trials, streams)
-
-
-def _leave_ctrl_c_to_the_parent() -> None:
-    """In a worker: Ctrl-C stops the parent, which ends the workers (no traceback from each)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+__all__ = ["main", "run_one"]  # run_one (engine/replication/water.py) makes each run
 
 
 def late_ratio(run: dict, late: tuple[int, int]) -> float:
@@ -306,7 +267,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seeds", type=seed_list, default=list(range(1, 11)),
                     help="seeds: numbers and ranges, comma-separated (default 1-10)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
-                    help=f"runs at a time, one process each (default {os.cpu_count() or 1}, the cores)")
+                    help=f"workers of the local dask cluster, one process each (default "
+                         f"{os.cpu_count() or 1}, the cores); 1: the runs in this process")
+    ap.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing dask cluster (tcp://HOST:PORT) instead")
     ap.add_argument("--trials", type=int, default=9, help="trials per run (default 9)")
     ap.add_argument("--late", type=late_range, default=(5, 9),
                     help="the trials compared with the oracle (default 5-9)")
@@ -350,21 +314,30 @@ def main(argv: list[str] | None = None) -> None:
     for name, v in args.variants.items():
         if v.get("given") is None and any(k not in AGENT_KEYS for k in v):
             ap.error(f"variant '{name}': homing settings need \"given\": \"odometry\" (or --given odometry)")
-    jobs = [(name, seed, args.world, args.variants[name], args.trials, args.streams)
+    jobs = [{"name": name, "seed": seed, "world": args.world, "settings": args.variants[name],
+             "trials": args.trials, "streams": args.streams}
             for name in args.variants for seed in args.seeds]
     runs: dict[str, dict[int, dict]] = {name: {} for name in args.variants}
+    try:
+        executor = (SerialExecutor() if args.jobs == 1 and not args.scheduler
+                    else DaskExecutor(args.scheduler, min(args.jobs, len(jobs))))
+    except ExperimentError as e:
+        fail(str(e))
     bar = tqdm(total=len(jobs), unit="run", desc="water maze", file=sys.stderr)
     interrupted = False
-    with multiprocessing.Pool(min(args.jobs, len(jobs)), initializer=_leave_ctrl_c_to_the_parent) as pool:
+
+    def one_done(i: int, row: dict) -> None:
+        name, seed, r = row["name"], row["seed"], row["run"]
+        runs[name][seed] = r
+        bar.write(f"seed {seed} {name}: {' '.join(map(str, r['actions']))} ({span(args.late)} "
+                  f"over the oracle {late_ratio(r, args.late):.2f})")
+        sys.stdout.flush()  # each run as it ends, also into a pipe or a file
+        bar.update()
+
+    with executor:
         try:
-            for name, seed, r in pool.imap_unordered(_job, jobs):
-                runs[name][seed] = r
-                bar.write(f"seed {seed} {name}: {' '.join(map(str, r['actions']))} ({span(args.late)} "
-                          f"over the oracle {late_ratio(r, args.late):.2f})")
-                sys.stdout.flush()  # each run as it ends, also into a pipe or a file
-                bar.update()
+            executor.map(run_variant, jobs, one_done)
         except KeyboardInterrupt:
-            pool.terminate()
             interrupted = True
     bar.close()
     done = sum(len(rs) for rs in runs.values())

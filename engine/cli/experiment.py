@@ -24,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
             "each one measures."
         ),
     )
-    p.add_argument("name", metavar="NAME", help=f"the experiment: {', '.join(EXPERIMENTS)}")
+    p.add_argument("name", metavar="NAME",
+                   help=f"the experiment: {', '.join(EXPERIMENTS)}, or 'all' (each in turn)")
     p.add_argument("--seeds", default=None,
                    help=f"seeds: numbers and ranges, comma-separated (default {DEFAULT_SEEDS}; "
                         f"{QUICK_SEEDS} with --quick)")
@@ -37,6 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="run on an existing dask cluster (tcp://HOST:PORT)")
     where.add_argument("--serial", action="store_true",
                        help="run every task in this process, one after the other (same rows)")
+    p.add_argument("--timeout", type=float, default=5.0, metavar="SECONDS",
+                   help="how long to try to reach the dask scheduler (default 5)")
     p.add_argument("--workers", type=int, default=None,
                    help="workers of the local dask cluster (default: one a core)")
     p.set_defaults(func=run)
@@ -44,37 +47,47 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from engine.cli import UsageError
-    from engine.replication import ExperimentError, experiment
+    from engine.replication import EXPERIMENTS, ExperimentError, experiment
     from engine.replication.harness import (
         DaskExecutor,
         SerialExecutor,
         check_out,
         parse_seeds,
         run_experiment,
-        table_text,
     )
 
     try:
-        module = experiment(args.name)
-        seeds = parse_seeds(args.seeds or (QUICK_SEEDS if args.quick else DEFAULT_SEEDS))
+        names = list(EXPERIMENTS) if args.name == "all" else [args.name]
+        modules = [experiment(n) for n in names]
+        shown = args.seeds or (QUICK_SEEDS if args.quick else DEFAULT_SEEDS)
+        seeds = parse_seeds(shown)
         if args.workers is not None and args.workers < 1:
             raise ExperimentError(f"--workers must be at least 1, not {args.workers}")
         out = check_out(args.out)
         if args.serial:
             executor = SerialExecutor()
         else:
-            executor = DaskExecutor(args.scheduler, args.workers)
+            if not args.timeout > 0:
+                raise ExperimentError(f"--timeout must be above 0, not {args.timeout}")
+            executor = DaskExecutor(args.scheduler, args.workers, timeout=args.timeout)
         with executor:
-            result = run_experiment(module, seeds, quick=args.quick, out=out, executor=executor,
-                                    progress=True)
+            for module in modules:
+                result = run_experiment(module, seeds, quick=args.quick, out=out,
+                                        executor=executor, progress=True)
+                _report(module, result, shown, args.quick, executor.name)
     except ExperimentError as e:
         raise UsageError(str(e)) from None
+    return 0
+
+
+def _report(module, result, seeds: str, quick: bool, where: str) -> None:
+    from engine.replication.harness import table_text
+
     print(f"{module.NAME}: {module.TITLE}")
-    print(f"{len(result.rows)} runs, seeds {args.seeds or (QUICK_SEEDS if args.quick else DEFAULT_SEEDS)}"
-          f"{' (quick)' if args.quick else ''}, on {executor.name}")
+    print(f"{len(result.rows)} runs, seeds {seeds}{' (quick)' if quick else ''}, on {where}")
     print(table_text(result.summary.claims))
     for note in result.summary.notes:
         print(f"note: {note}")
     print("files: " + ", ".join(str(Path(f)) for f in result.files))
+    print()
     sys.stdout.flush()
-    return 0

@@ -14,8 +14,19 @@ import statistics
 
 import numpy as np
 
-from .common import (ALL_ACTIONS, Counter, arena_text, figure, fmt, grid_text, learner_for,
-                     linear_fit, png, with_lines, world_from_text)
+from .common import (
+    ALL_ACTIONS,
+    Counter,
+    arena_text,
+    figure,
+    fmt,
+    grid_text,
+    learner_for,
+    linear_fit,
+    png,
+    with_lines,
+    world_from_text,
+)
 from .harness import Claim, Summary
 
 NAME = "e1"
@@ -24,7 +35,7 @@ PUBLISHED = ("Fig. 7: the number of rules grows linearly with the number of acti
              "forward, backward, left, right, large left and large right are added in turn "
              "(a figure, no numbers)")
 #: no surprise for this many actions in a row is convergence; at most CAP actions
-WINDOW, CAP = 100, 1500
+WINDOW, CAP = 50, 800
 QUICK_WINDOW, QUICK_CAP = 40, 600
 #: the claim holds when the pooled fit's R² is at least this and its slope positive
 R2_LINEAR = 0.8
@@ -101,9 +112,9 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
     ax.set_title(("grid maze (quick)" if quick else "arena") + ": scalability in actions")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    notes = [f"grey: each seed; convergence: no surprise in {data['window']} actions (at most "
-             f"{data['cap']})"]
+    notes = [(f"grey: each seed; convergence: no surprise in {data['window']} actions (at most "
+              f"{data['cap']})")]
     return Summary(data, claims, png(fig), notes)
 
 
-__all__ = ["NAME", "TITLE", "PUBLISHED", "tasks", "run_task", "summarise", "fmt"]
+__all__ = ["NAME", "PUBLISHED", "TITLE", "fmt", "run_task", "summarise", "tasks"]

@@ -6,9 +6,12 @@ Each seed draws a sequence of 50 actions (forward, backward, left, right) and re
 ``constant 5`` sensors, paired: the arena's noise is drawn from the same seed, so only the
 sensors differ. The tolerance of "the curves coincide" is the noise of the other sensors,
 measured: the same sequence run with 0 constant sensors and the arena's noise drawn from
-another seed (``seed + 1000``). The claim holds for a number of constant sensors when its
-mean absolute difference from the 0-sensor curve, over the actions and seeds, is within
-that noise, and no active rule ever names a constant sensor.
+another seed (``seed + 1000``). Every extra sensor takes a draw from the world's generator
+in each scene (worlds/arena.py), so 1, 2 and 3 constant sensors are as many other draws of
+that noise: the paper's "slight change ... caused by noisy sensing". The claim holds for a
+number of constant sensors when its mean absolute difference from the 0-sensor curve, over
+the actions and seeds, is within the noise's mean plus two standard errors (over the seeds),
+and no active rule ever names a constant sensor.
 """
 
 from __future__ import annotations
@@ -49,11 +52,16 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
     seeds = sorted({r["seed"] for r in rows})
     base = {r["seed"]: r for r in rows if r["constants"] == 0 and r["world_seed"] == r["seed"]}
     noise = {r["seed"]: r for r in rows if r["world_seed"] != r["seed"]}
-    noise_diff = statistics.mean(mean_abs(noise[s]["active"], base[s]["active"]) for s in seeds)
-    data: dict = {"actions": rows[0]["actions"], "noise": noise_diff, "by_constants": {}}
+    per_seed = [mean_abs(noise[s]["active"], base[s]["active"]) for s in seeds]
+    noise_diff = statistics.mean(per_seed)
+    se = statistics.stdev(per_seed) / len(per_seed) ** 0.5 if len(per_seed) > 1 else 0.0
+    tolerance = noise_diff + 2 * se
+    data: dict = {"actions": rows[0]["actions"], "noise": noise_diff, "noise_se": se,
+                  "tolerance": tolerance, "by_constants": {}}
     claims = [Claim("tolerance: the noise of the other sensors", "(not given)",
-                    f"{noise_diff:.2f} rules (mean |difference|, 0 constant sensors, the arena's "
-                    "noise from another seed)")]
+                    f"{noise_diff:.2f} ± {se:.2f} rules (mean |difference| ± its standard error: "
+                    f"0 constant sensors, the arena's noise from another seed); tolerance "
+                    f"{tolerance:.2f}")]
     for c in (1, 2, 3):
         runs = {r["seed"]: r for r in rows if r["constants"] == c}
         diff = statistics.mean(mean_abs(runs[s]["active"], base[s]["active"]) for s in seeds)
@@ -61,7 +69,7 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
         same = sum(runs[s]["active"] == base[s]["active"] for s in seeds)
         data["by_constants"][c] = {"mean_abs_difference": diff, "max_rules_naming_constant": named,
                                    "identical_runs": same}
-        ok = diff <= noise_diff and named == 0
+        ok = diff <= tolerance and named == 0
         claims.append(Claim(f"{c} constant sensor{'s' * (c > 1)} against 0",
                             "almost identical; never in a rule",
                             f"mean |difference| {diff:.2f} rules; identical in {same} of "

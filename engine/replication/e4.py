@@ -177,6 +177,6 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
         ax.legend(fontsize=7)
     axes[0].set_title(("grid maze (quick)" if quick else "water maze") + ": Table 1, rules")
     axes[1].set_title("Table 1, actions")
-    notes = [f"{TRIALS} trials a run, faults at trial {FAULT_AT}; a run over {blowup} active "
-             "rules is stopped and counted as exploded"]
+    notes = [(f"{TRIALS} trials a run, faults at trial {FAULT_AT}; a run over {blowup} active "
+              "rules is stopped and counted as exploded")]
     return Summary(data, claims, png(fig), notes)

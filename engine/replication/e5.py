@@ -12,6 +12,7 @@ statistics and no oracle.
 
 from __future__ import annotations
 
+import math
 import statistics
 
 from .common import GRID_MAZE
@@ -48,7 +49,7 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
     runs = [as_run(r) for r in rows]
     n = len(runs)
     ratios = [late_ratio(r) for r in runs]
-    direct = sum(x <= DIRECT for x in ratios if x == x)
+    direct = sum(x <= DIRECT for x in ratios if not math.isnan(x))
     first_direct = []
     for r in runs:
         ok = [i + 1 for i in range(TRIALS) if r["oracle"][i] and r["actions"][i] <= DIRECT * r["oracle"][i]]

@@ -93,21 +93,22 @@ class SerialExecutor:
     name = "serial"
 
     def map(self, fn: Callable[[dict], dict], tasks: Sequence[dict],
-            done: Callable[[], None] | None = None) -> list[dict]:
+            done: Callable[[int, dict], None] | None = None) -> list[dict]:
+        """``fn`` of every task, in task order; ``done(i, row)`` as each task ends."""
         rows = []
-        for t in tasks:
+        for i, t in enumerate(tasks):
             rows.append(fn(t))
             if done:
-                done()
+                done(i, rows[-1])
         return rows
 
     def close(self) -> None:
         pass
 
-    def __enter__(self) -> SerialExecutor:
+    def __enter__(self):  # the executor itself
         return self
 
-    def __exit__(self, *exc: Any) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -127,7 +128,7 @@ class DaskExecutor:
             if address is None:
                 n = workers or os.cpu_count() or 1
                 self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=quiet)
+                                            dashboard_address=":0", silence_logs=quiet)
                 self.client = Client(self.cluster, timeout=timeout)
                 self.name = f"dask LocalCluster, {n} worker{'s' * (n != 1)}"
             else:
@@ -142,7 +143,9 @@ class DaskExecutor:
             raise ExperimentError(f"cannot reach {what}: {detail}") from None
 
     def map(self, fn: Callable[[dict], dict], tasks: Sequence[dict],
-            done: Callable[[], None] | None = None) -> list[dict]:
+            done: Callable[[int, dict], None] | None = None) -> list[dict]:
+        """``fn`` of every task, in task order; ``done(i, row)`` as each task ends (in the
+        order they end)."""
         from distributed import as_completed
 
         futures = self.client.map(fn, list(tasks), pure=False)
@@ -150,9 +153,10 @@ class DaskExecutor:
         rows: list[Any] = [None] * len(futures)
         try:
             for f in as_completed(futures):
-                rows[index[f.key]] = f.result()
+                i = index[f.key]
+                rows[i] = f.result()
                 if done:
-                    done()
+                    done(i, rows[i])
         finally:
             for f in futures:
                 f.release()
@@ -166,10 +170,10 @@ class DaskExecutor:
             self.cluster.close()
             self.cluster = None
 
-    def __enter__(self) -> DaskExecutor:
+    def __enter__(self):  # the executor itself
         return self
 
-    def __exit__(self, *exc: Any) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -307,7 +311,8 @@ def run_experiment(module: ModuleType, seeds: Sequence[int], *, quick: bool = Fa
         bar = tqdm(total=len(tasks), unit="run", desc=f"sbl experiment {module.NAME}",
                    file=sys.stderr, disable=None)
     try:
-        rows = executor.map(module.run_task, tasks, bar.update if bar is not None else None)
+        rows = executor.map(module.run_task, tasks,
+                            (lambda i, row: bar.update()) if bar is not None else None)
     finally:
         if bar is not None:
             bar.close()

@@ -56,6 +56,14 @@ def run_one(world: str | None, seed: int, settings: dict | None = None, trials: 
     }
 
 
+def run_variant(task: dict) -> dict:
+    """benchmarks/water_maze.py's task: ``run_one`` of the task's world, seed, variant
+    settings, trials and streams, with the variant's name."""
+    return {"name": task["name"], "seed": task["seed"],
+            "run": run_one(task["world"], task["seed"], task["settings"], task["trials"],
+                           task["streams"])}
+
+
 def csv_row(run: dict) -> dict:
     """A run as a CSV row: lists of numbers (None as -1), starts and platforms as text."""
     return {"seed": run["seed"], "actions": run["actions"],
