@@ -142,3 +142,19 @@ def test_an_empty_scene_and_an_action_taken_away_leave_the_agent_running(tmp_pat
     assert "left" not in world.actions
     assert names <= {r.name for r in agent.learner.model}  # rules change status, none vanish
     assert not any(r["kind"] == "action" and r["action"] == "left" and r["step"] > 30 for r in log)
+
+
+def test_declared_percept_ranges_reach_the_agent_through_its_body_alone():
+    """A Gymnasium world declares its percept ranges (sensor metadata); the agent scales by
+    them, reading nothing else of the world (issue 35)."""
+    pytest.importorskip("minigrid", reason="the minigrid extra")
+    from worlds.gym import minigrid_world
+
+    strict = Strict(minigrid_world("MiniGrid-Empty-6x6-v0"))
+    agent = Agent(strict, config=AgentConfig(seed=2, trial_budget=60))
+    agent.run_steps(60)
+    assert "sensor_metadata" in strict.reads
+    assert agent.body.span("wall_grey", "x") == 6.0 and agent.planner.places.span("range", "value") == 6.0
+    # 14 pixels of a 160-pixel image are 0.525 of a column of a 7-cell view
+    assert agent.goals.similarity.close("x", 2.0, 2.5, agent.body.span("wall_grey", "x"))
+    assert not agent.goals.similarity.close("x", 2.0, 2.6, agent.body.span("wall_grey", "x"))
