@@ -476,6 +476,8 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
             log.close()
         return failed
 
+    unstaged = len(failed)  # the failures so far are --save's, not the folder's
+
     def staged(name: str, write: Writer) -> None:
         try:
             staging.add(name, write)
@@ -497,6 +499,6 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
             continue
         if write is not None:
             staged(name, write)
-    written, failed_commit = staging.commit(complete=not failed)
+    written, failed_commit = staging.commit(complete=len(failed) == unstaged)
     result.files.extend(written)
     return failed + failed_commit
