@@ -311,6 +311,7 @@ class Model:
         self._by_feature: dict[tuple[str, str], list[str]] = {}
         self._by_action: dict[str, list[str]] = {}
         self._statuses: dict[tuple[str, str], dict[str, int]] = {}  # (action, feature) -> counts
+        self._totals: dict[str, int] = {}  # status -> how many rules of the store have it
         self._content: dict[_ContentKey, str] = {}
         self.lineage: nx.DiGraph = nx.DiGraph()
         self.scenes: dict[str, Scene] = {}
@@ -350,6 +351,8 @@ class Model:
         self, status: str | None = None, action: str | None = None, feature: str | None = None
     ) -> list[RuleState]:
         """Rules in the order they were made, optionally of one status, action or feature."""
+        if status is not None and not self._totals.get(status):
+            return []  # none of that status (advice, often): no walk through the store
         rules = self._rules
         if action is not None:  # the indexes hold the names of an action's rules in order
             if feature is not None:
@@ -706,6 +709,7 @@ class Model:
     def _count(self, rs: RuleState, n: int) -> None:
         counts = self._statuses.setdefault((rs.action, rs.feature), {})
         counts[rs.rule.status] = counts.get(rs.rule.status, 0) + n
+        self._totals[rs.rule.status] = self._totals.get(rs.rule.status, 0) + n
 
     def status_count(self, action: str, feature: str, status: str) -> int:
         """How many rules of an action with a feature have a status (as ``len(rules(...))``)."""

@@ -43,6 +43,8 @@ def test_scenes_nothing_refers_to_are_dropped_and_purged_records_capped(monkeypa
     _referenced_present(L)
     held = len(model.referenced_scenes() | L.surprise_scenes())
     assert len(model.scenes) <= 2 * held + 16 + 2  # collected: at most twice what is held
+    for status in M.STATUSES:  # the store's counts of each status, by which a status none has
+        assert model.rules(status) == [r for r in model if r.rule.status == status]  # is quick
     purged = [n for n, s in model.lineage.nodes(data="status") if s == "purged"]
     assert len(purged) == 5, "the corridor purges more than five rules in 1,500 steps"
     steps = sorted(model.lineage.nodes[n]["purged"]["step"] for n in purged)
