@@ -488,9 +488,12 @@ class Agent:
             self._reset_tracking()
         elif (target is not None and not self.goal_places.get(target)
               and (g := self.goals.get(target)) is not None
-              and matches(after, g, self.learner.model.tol.__getitem__)):
-            # a goal given by the user (never met on the goal signal): the scene has what it
-            # lists (engine/agent/goals.py, matches), however the agent got there
+              and (matches(after, g, self.learner.model.tol.__getitem__) if g.successes == 0
+                   else planned and self.goals.similar(after, g))):
+            # a goal given by the user, never met on the goal signal: the scene has what it
+            # lists (engine/agent/goals.py, matches), however the agent got there; a goal
+            # scene met on it but with no place here (a loaded model's) is a view, compared
+            # whole when a plan got there
             self.emit({"kind": "goal-reached", "goal": target,
                        "detail": f"the scene looks like {target}; tracking the next goal scene"})
             self.goals.tried.add(target)

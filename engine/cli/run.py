@@ -219,12 +219,12 @@ def print_summary(summary: dict, out=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from engine.agent import AgentConfig, Witness
-    from engine.given import given_agent
-    from engine.given.homing import HomingConfig, check_settings
     from engine.agent.sequences import SequenceError, run_sequence
     from engine.cli import UsageError
     from engine.experiments import EventLog, OutputError, check_writable_file, prepare_output
     from engine.experiments import run as run_agent
+    from engine.given import given_agent
+    from engine.given.homing import HomingConfig, check_settings
     from worlds import load_world
 
     # everything is checked before the run starts: nothing is written on bad input
