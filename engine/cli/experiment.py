@@ -33,6 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the folder of the files (default ./sbl-experiments)")
     p.add_argument("--quick", action="store_true",
                    help="a small world and short runs: the claim's direction in seconds")
+    p.add_argument("--replot", action="store_true",
+                   help="no run: make NAME.json, NAME.png and the table again from NAME.csv in --out")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on an existing dask cluster (tcp://HOST:PORT)")
@@ -53,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         SerialExecutor,
         check_out,
         parse_seeds,
+        replot,
         run_experiment,
     )
 
@@ -64,6 +67,12 @@ def run(args: argparse.Namespace) -> int:
         if args.workers is not None and args.workers < 1:
             raise ExperimentError(f"--workers must be at least 1, not {args.workers}")
         out = check_out(args.out)
+        if args.replot:
+            for module in modules:
+                result = replot(module, out, args.quick)
+                _report(module, result, ",".join(map(str, sorted({r["seed"] for r in result.rows}))),
+                        args.quick, "the runs of " + str(out / f"{module.NAME}.csv"))
+            return 0
         if args.serial:
             executor = SerialExecutor()
         else:

@@ -52,9 +52,12 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
     claims = []
     base_peak = {s: max(by[s, 0]["active"][:EARLY]) for s in seeds}
     base_tail = statistics.mean(tail_slope(by[s, 0]["active"]) for s in seeds)
+    base_made = {s: by[s, 0]["explored"][EARLY - 1] for s in seeds}
     for k in (1, 2, 3):
         peaks = [max(by[s, k]["active"][:EARLY]) for s in seeds]
-        above = sum(p > base_peak[s] for p, s in zip(peaks, seeds))
+        made = [by[s, k]["explored"][EARLY - 1] for s in seeds]
+        above = sum(m > base_made[s] for m, s in zip(made, seeds))
+        above_peak = sum(p > base_peak[s] for p, s in zip(peaks, seeds))
         clean = sum(by[s, k]["mention"][-1] == 0 for s in seeds)
         last_named = []
         for s in seeds:
@@ -63,16 +66,21 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
             last_named.append(last)
         slope = statistics.mean(tail_slope(by[s, k]["active"]) for s in seeds)
         data["by_randoms"][k] = {
+            "explored_early": statistics.mean(made),
+            "reference_explored_early": statistics.mean(base_made.values()),
+            "seeds_explored_above_reference": above,
             "peak_early": statistics.mean(peaks), "reference_peak": statistics.mean(base_peak.values()),
-            "seeds_peak_above_reference": above, "seeds_clean_at_end": clean,
+            "seeds_peak_above_reference": above_peak, "seeds_clean_at_end": clean,
             "last_action_naming_random_median": statistics.median(last_named),
             "tail_slope": slope, "reference_tail_slope": base_tail,
             "active_at_end": statistics.mean(by[s, k]["active"][-1] for s in seeds)}
         sk = f"{k} random sensor{'s' * (k > 1)}"
         claims.append(Claim(f"{sk}: early explosion", "rules grow fast at first",
-                            f"peak in the first {EARLY} actions {statistics.mean(peaks):.0f} "
-                            f"against {statistics.mean(base_peak.values()):.0f} without; above "
-                            f"in {above} of {len(seeds)} seeds",
+                            f"{statistics.mean(made):.0f} rules made in the first {EARLY} actions "
+                            f"against {statistics.mean(base_made.values()):.0f} without (more in "
+                            f"{above} of {len(seeds)} seeds); active peak "
+                            f"{statistics.mean(peaks):.0f} against "
+                            f"{statistics.mean(base_peak.values()):.0f}",
                             "holds" if above * 2 > len(seeds) else "differs"))
         claims.append(Claim(f"{sk}: ignored after {n} actions", "random sensors ignored",
                             f"no active rule names one in {clean} of {len(seeds)} seeds (target "

@@ -227,6 +227,31 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
+_NUMBER = re.compile(r"-?[0-9]+(\.[0-9]*)?([eE][+-]?[0-9]+)?")
+
+
+def rows_from_csv(text: str) -> list[dict]:
+    """The rows of a CSV written by :func:`csv_text`: numbers, ``yes``/``no``, lists of
+    numbers (space-separated; one number is read as a number), text; empty cells go. Nothing
+    in the file is executed."""
+    rows = []
+    for rec in csv.DictReader(io.StringIO(text)):
+        row: dict[str, Any] = {}
+        for k, v in rec.items():
+            if v is None or v == "":
+                continue
+            parts = v.split(" ")
+            if all(_NUMBER.fullmatch(p) for p in parts):
+                nums = [float(p) if any(c in p for c in ".eE") else int(p) for p in parts]
+                row[k] = nums[0] if len(nums) == 1 else nums
+            elif v in ("yes", "no"):
+                row[k] = v == "yes"
+            else:
+                row[k] = v
+        rows.append(row)
+    return rows
+
+
 def write_all(out: Path, files: dict[str, bytes]) -> list[Path]:
     """Write every file whole or none: all to temporary files first, then renamed in turn."""
     out.mkdir(parents=True, exist_ok=True)
@@ -297,26 +322,29 @@ class Result:
     files: list[Path]
 
 
-def run_experiment(module: ModuleType, seeds: Sequence[int], *, quick: bool = False,
-                   out: Path | None = None, executor: Any = None, progress: bool = False
-                   ) -> Result:
-    """Every task of ``module`` on ``executor`` (serial by default), summarised, and written to
-    ``out`` (``NAME.csv``, ``NAME.json``, ``NAME.png``) when given."""
-    tasks = module.tasks(list(seeds), quick)
-    executor = executor or SerialExecutor()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(tasks), unit="run", desc=f"sbl experiment {module.NAME}",
-                   file=sys.stderr, disable=None)
+def replot(module: ModuleType, out: Path, quick: bool = False) -> Result:
+    """The summary, table and figure made again from ``out/NAME.csv`` (no run): after a change
+    to ``summarise`` or the figure. The seeds are those of the CSV's rows."""
+    path = out / f"{module.NAME}.csv"
     try:
-        rows = executor.map(module.run_task, tasks,
-                            (lambda i, row: bar.update()) if bar is not None else None)
-    finally:
-        if bar is not None:
-            bar.close()
-    summary = module.summarise(rows, quick)
+        rows = rows_from_csv(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise ExperimentError(f"--replot: cannot read {path} ({e.strerror or e})") from None
+    except (csv.Error, UnicodeDecodeError) as e:
+        raise ExperimentError(f"--replot: {path} is not a CSV of runs ({e})") from None
+    if not rows or any("seed" not in r for r in rows):
+        raise ExperimentError(f"--replot: {path} holds no runs")
+    seeds = list(dict.fromkeys(r["seed"] for r in rows))
+    try:
+        summary = module.summarise(rows, quick)
+    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as e:
+        raise ExperimentError(f"--replot: {path} is not a CSV of {module.NAME}'s runs "
+                              f"({type(e).__name__}: {e})") from None
+    return _write(module, rows, summary, seeds, quick, out)
+
+
+def _write(module: ModuleType, rows: list[dict], summary: Summary, seeds: Sequence[int],
+           quick: bool, out: Path | None) -> Result:
     files: list[Path] = []
     if out is not None:
         doc = {
@@ -337,3 +365,26 @@ def run_experiment(module: ModuleType, seeds: Sequence[int], *, quick: bool = Fa
             f"{module.NAME}.png": summary.figure,
         })
     return Result(module.NAME, rows, summary, files)
+
+
+def run_experiment(module: ModuleType, seeds: Sequence[int], *, quick: bool = False,
+                   out: Path | None = None, executor: Any = None, progress: bool = False
+                   ) -> Result:
+    """Every task of ``module`` on ``executor`` (serial by default), summarised, and written to
+    ``out`` (``NAME.csv``, ``NAME.json``, ``NAME.png``) when given."""
+    tasks = module.tasks(list(seeds), quick)
+    executor = executor or SerialExecutor()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), unit="run", desc=f"sbl experiment {module.NAME}",
+                   file=sys.stderr, disable=None)
+    try:
+        rows = executor.map(module.run_task, tasks,
+                            (lambda i, row: bar.update()) if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    summary = module.summarise(rows, quick)
+    return _write(module, rows, summary, seeds, quick, out)
