@@ -136,3 +136,16 @@ def test_an_unwritable_output_folder_is_exit_2(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err.strip()
     assert "cannot write in" in err and "Permission denied" in err and len(err.splitlines()) == 1
     assert not out.exists()
+
+
+def test_replot_makes_the_same_summary_from_the_csv(tmp_path, capsys):
+    from engine.replication.harness import replot
+
+    module = experiment("e5")
+    first = run_experiment(module, [2], quick=True, out=tmp_path)
+    again = replot(module, tmp_path, quick=True)
+    assert again.summary.data == first.summary.data
+    assert again.summary.claims == first.summary.claims
+    assert main(["experiment", "e1", "--replot", "--out", str(tmp_path)]) == 2  # no e1.csv there
+    err = capsys.readouterr().err.strip()
+    assert "cannot read" in err and "e1.csv" in err and len(err.splitlines()) == 1
