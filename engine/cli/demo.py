@@ -96,17 +96,13 @@ def run(args: argparse.Namespace) -> int:
     feedback.open()
     try:
         result = run_agent(agent, world, trials=args.trials, out=out, log=log,
-                           progress=feedback.on_step, on_trial=feedback.on_trial)
+                           progress=feedback.on_step, on_trial=feedback.on_trial,
+                           outputs={"actions.png": lambda res: (
+                               (lambda p: actions_plot(res.trials, p)) if res.trials else None)})
     except OutputError as e:  # a file that could not be written after all; the rest are
         raise UsageError(str(e)) from None
     finally:
         feedback.close()
-    if result.trials:
-        try:
-            actions_plot(result.trials, out / "actions.png")
-        except OSError as e:
-            raise UsageError(f"cannot write {out / 'actions.png'} ({e.strerror or e}); the run's "
-                             "other files are written") from None
     print(trial_table(result.trials))
     print_summary({**result.summary, **feedback.summary()})
     print(f"pictures and files in {out}/: trial_01.png ... (overhead paths), actions.png, model.sbl, "

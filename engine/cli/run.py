@@ -274,9 +274,17 @@ def run(args: argparse.Namespace) -> int:
         print(res.describe())
         feedback.watch()
     feedback.open(disable=steps == 0)
+    from engine.cli.demo import actions_plot
+
+    def plot(res):  # actions per trial against the oracle, in the run's set of files
+        if not (res.trials and has_goal):
+            return None
+        return lambda p: actions_plot(res.trials, p, title=f"{world.name}: actions per trial")
+
     try:
         result = run_agent(agent, world, steps=steps, trials=trials, out=out, save=save, log=log,
-                           progress=feedback.on_step, on_trial=feedback.on_trial)
+                           progress=feedback.on_step, on_trial=feedback.on_trial,
+                           outputs={"actions.png": plot})
     except OutputError as e:  # a file that could not be written after all; the rest are
         raise UsageError(str(e)) from None
     finally:
@@ -286,16 +294,6 @@ def run(args: argparse.Namespace) -> int:
     print_summary({**result.summary, **feedback.summary()})
     if result.trials and has_goal:
         print(trial_table(result.trials))
-    if out is not None and result.trials and has_goal:
-        from engine.cli.demo import actions_plot
-
-        p = out / "actions.png"
-        try:
-            actions_plot(result.trials, p, title=f"{world.name}: actions per trial")
-        except OSError as e:
-            raise UsageError(f"cannot write {p} ({e.strerror or e}); the run's other files are "
-                             "written") from None
-        result.files.append(p)
     for p in result.files:
         print(f"wrote {p}")
     for w in feedback.unseen_warnings():

@@ -277,9 +277,12 @@ def test_a_write_that_fails_after_the_run_is_one_message_and_the_rest_is_written
     assert code == 2 and "Traceback" not in err
     assert err.strip() == (f"sbl run: error: cannot write {out / 'model.sbl'} (No space left on "
                            "device); the run's other files are written"), err
-    assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "manifest.json", "trials.csv"]
+    # the rest of the set: the event log, trials.csv and the actions-per-trial plot (issue 36)
+    assert sorted(p.name for p in out.iterdir()) == ["actions.png", "events.jsonl", "manifest.json",
+                                                     "trials.csv"]
     manifest = json.loads((out / "manifest.json").read_text())  # the set says it is not whole
-    assert manifest["complete"] is False and sorted(manifest["files"]) == ["events.jsonl", "trials.csv"]
+    assert manifest["complete"] is False and sorted(manifest["files"]) == ["actions.png",
+                                                                           "events.jsonl", "trials.csv"]
 
 
 @pytest.mark.parametrize("flag", ["--out", "--save"])
