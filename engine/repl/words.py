@@ -20,7 +20,7 @@ import re
 import textwrap
 from collections.abc import Mapping
 
-from sbl_lang.printer import format_number
+from sbl_lang.printer import format_number, simplest
 from sbl_lang.terms import And, Atom, Clause, Not, attribute_of
 
 # (past, past negated, present, present negated) for each base operator of a change
@@ -99,7 +99,8 @@ def condition(atom: Atom, negated: bool = False,
 
 def clause(c: Clause, tense: str = "past", known: set[str] | frozenset[str] = frozenset(),
            before: Mapping[str, object] | None = None) -> str:
-    """Any clause in words; predictions (no values) as changes, conditions as states."""
+    """Any clause in words, from its simplest equivalent form (no stacked negations);
+    predictions (no values) as changes, conditions as states."""
 
     def say(x: Clause, neg: bool, top: bool) -> str:
         if isinstance(x, Atom):
@@ -118,7 +119,7 @@ def clause(c: Clause, tense: str = "past", known: set[str] | frozenset[str] = fr
         text = joiner.join(parts)
         return text if top else f"({text})"
 
-    return say(c, False, True)
+    return say(simplest(c), False, True)
 
 
 def cause(atom: Atom, base_name: str, base: Mapping[str, Mapping[str, object]],
