@@ -27,6 +27,7 @@ nothing here.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import product
@@ -41,6 +42,7 @@ from .body import Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity, matches
 from .oscillation import OscillationDetector, scene_key
+from .places import GOAL
 from .planner import PlanConfig, Planner
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations (a 160 x 120 image), IR
@@ -206,6 +208,12 @@ class Agent:
         self._visits_on: dict[int, int] = {}
         self._visits_off: dict[int, int] = {}
         self._last_visit: tuple[int | None, bool] | None = None
+        #: (place, action) -> whether each of its latest outcomes brought the goal signal, for
+        #: the edges that ever did (taken off the goal); engine/agent/places.py goal_edges
+        self._goal_edges: dict[tuple[int, str], deque] = {}
+        self._was_on_goal = False
+        #: goal places where a goal scene failed at a view seen without the goal before
+        self._alike: set[int] = set()
         #: how the last action was chosen: places, rules, search, explore or given (an
         #: extension adds its own: home, sweep)
         self.via = "explore"
@@ -260,6 +268,7 @@ class Agent:
     def start(self, seed: int | None = None) -> Scene:
         self.scene = self.body.reset(seed=self.config.seed if seed is None else seed)
         self._idle = set()
+        self._was_on_goal = False
         self._world_events()
         if not self.body.offers_goal and not self._warned_no_goal:
             self._warned_no_goal = True
@@ -272,6 +281,7 @@ class Agent:
     def next_trial(self) -> Scene:
         self.scene = self.body.next_trial()
         self._idle = set()
+        self._was_on_goal = False
         self._world_events()
         self.goals.tried.clear()
         self.goals.doubted = False
@@ -401,6 +411,14 @@ class Agent:
         for g in self.goals.goals:
             if g.name not in self.goals.failed and not self.goals.forgotten(g.name):
                 out |= self.goal_places.get(g.name, set())
+        # a goal place where a goal scene failed though its view had come without the goal
+        # before is a look-alike (a view that comes in two poses, MiniGrid's corners): head
+        # instead for the actions that brought the signal
+        alike = out & self._alike
+        edges = {k: sum(v) / len(v) for k, v in self._goal_edges.items() if any(v)}
+        self.planner.places.goal_edges = edges if alike else {}
+        if alike and edges:
+            out = (out - alike) | {GOAL}
         return out
 
     def _progress(self, plan) -> None:
@@ -433,6 +451,11 @@ class Agent:
     def _goal_event(self, ev: GoalEvent) -> None:
         if ev.kind == "goal-moved":
             self._searched = set()
+            # what brought the goal, and where views of it came without it, held for the old goal
+            self._goal_edges.clear()
+            self._alike.clear()
+            self._visits_on.clear()
+            self._visits_off.clear()
             self._goal_moved()
         elif ev.kind == "goal-doubted":
             self._searched = set()
@@ -471,6 +494,12 @@ class Agent:
             self._tracking_steps += 1
         on_goal = self.body.goal
         place = self.planner.places.place_of(after, create=False)
+        if not self._was_on_goal:  # an action taken on the goal (an ended episode) says nothing
+            start = self.planner.places.place_of(before, create=False)
+            key = (start, action)
+            if start is not None and (on_goal or key in self._goal_edges):
+                self._goal_edges.setdefault(key, deque(maxlen=4)).append(on_goal)
+        self._was_on_goal = on_goal
         self._acted(before, action, after, on_goal, place)
         if place is not None:
             self._searched.add(place)
@@ -508,6 +537,8 @@ class Agent:
                     reached.append(n)
             on, off = self._visits_on.get(place, 0), self._visits_off.get(place, 0)
             chance = off / (on + off) if place is not None and on + off else 0.0
+            if reached and chance > 0:
+                self._alike.add(place)
             for name in reached:
                 for ev in self.goals.on_reached_without_goal(name, self.body.step, chance):
                     self._goal_event(ev)

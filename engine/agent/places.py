@@ -29,6 +29,8 @@ import numpy as np
 from sbl_lang.terms import Scene
 
 ATTRS = ("size", "x", "y", "value")
+#: the virtual place an edge of ``goal_edges`` leads to: the goal itself, wherever it looks like
+GOAL = -1
 #: the spans a place graph made without a body measures by: a 160 x 120 image
 REFERENCE_SPANS = {"x": 160.0, "y": 120.0, "size": 160.0 * 120.0}
 
@@ -74,6 +76,10 @@ class PlaceGraph:
     _recent: dict = field(default_factory=dict)
     #: for each edge, whether each of its latest outcomes left the scene unchanged
     _idle: dict = field(default_factory=dict)
+    #: the edges that brought the goal signal, ``(place, action) -> share of their latest
+    #: outcomes that did``; they lead to the virtual place GOAL when it is among the targets
+    #: (the agent sets them where a goal place is a look-alike of places without the goal)
+    goal_edges: dict = field(default_factory=dict)
     _version: int = 0
     _steps: dict = field(default_factory=dict)
     #: the spans of every object's attributes and the places' scaled values, kept until they change
@@ -300,7 +306,8 @@ class PlaceGraph:
         ``values`` says how (see :meth:`_likely` and :meth:`_expected`); the answer
         is remembered until the graph changes.
         """
-        key = (frozenset(targets), self._version)
+        edges = frozenset(self.goal_edges.items()) if GOAL in targets else frozenset()
+        key = (frozenset(targets), self._version, edges)
         dist = self._steps.get(key)
         if dist is None:
             dist = self._expected(targets) if self.values == "expected" else self._likely(targets)
@@ -317,6 +324,9 @@ class PlaceGraph:
             total = sum(out.values())
             for q, n in out.items():
                 into.setdefault(q, []).append((p, 1.0 + self.unreliability * -math.log(n / total)))
+        if GOAL in targets:
+            for (p, _), share in self.goal_edges.items():
+                into.setdefault(GOAL, []).append((p, 1.0 + self.unreliability * -math.log(share)))
         dist = {t: 0.0 for t in targets}
         if self.optimism > 0:
             seen = {a for (_, a) in self.edges}
@@ -428,10 +438,13 @@ class PlaceGraph:
                 if self.idle(i, a):
                     continue  # it only ever left the scene as it was: it cannot lead on
                 total = sum(out.values())
-                if not any(q in dist for q in out):
+                hit = self.goal_edges.get((i, a), 0.0) if GOAL in targets else 0.0
+                if not hit and not any(q in dist for q in out):
                     continue
                 missing = self.stranded if self.values == "expected" else math.inf
                 exp = sum(n / total * dist.get(q, missing) for q, n in out.items())
+                if hit:  # it brought the goal signal that often: the rest as its outcomes say
+                    exp = (1.0 - hit) * (exp if math.isfinite(exp) else self.stranded)
                 if math.isinf(exp):
                     continue
                 acc = scores.setdefault(a, [0.0, 0.0])

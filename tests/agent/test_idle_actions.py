@@ -66,3 +66,17 @@ def test_minigrid_empty_holds_no_repeated_planned_idle_action():
     # before the fix, seed 1 planned 575 idle pickups in a row in trial 3
     assert _repeats_of_an_idle_action(log, seen) == 0
     assert any(t.reached for t in trials)  # and the agent lives on MiniGrid, finding its goal
+
+
+def test_an_edge_that_brought_the_goal_leads_to_the_virtual_goal_place():
+    from engine.agent.places import GOAL
+
+    pg = PlaceGraph(radius=0.05)
+    before, look = _scene(2000), _scene(9000)
+    pg.add(before, "forward", look)  # the goal came here, in a view that also comes elsewhere
+    pg.add(look, "left", before)
+    pg.goal_edges = {(pg.place_of(before, create=False), "forward"): 1.0}
+    assert pg.best_action(before, {GOAL}, ("left", "forward"))[0] == "forward"
+    assert pg.steps_to({GOAL})[pg.place_of(look, create=False)] == 2.0  # left, then forward
+    pg.goal_edges = {}
+    assert pg.best_action(before, {GOAL}, ("left", "forward")) is None

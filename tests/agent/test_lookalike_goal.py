@@ -77,3 +77,16 @@ def test_a_platform_that_really_moves_is_still_concluded_moved():
     agent.run_trials(8)
     assert any(r["kind"] == "goal-moved" and r["trial"] in (4, 7) for r in log)
     assert not any(r["kind"] == "goal-moved" and r["trial"] not in (4, 7) for r in log)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+def test_where_the_goal_view_is_a_look_alike_the_agent_heads_for_what_brought_the_signal(seed):
+    """The goal place is also where the look-alike s1 is; planning to the place would stop
+    at s1 ("here already"). The agent plans instead to the actions that brought the signal
+    (s2 -> forward), so once it has doubted the look-alike it goes straight to the goal:
+    trials 5-10 within twice the oracle's 2 actions."""
+    world = load_world(str(LOOKALIKE))
+    agent = Agent(world, config=AgentConfig(seed=seed))
+    trials = agent.run_trials(10)
+    assert all(t.reached for t in trials)
+    assert all(t.actions <= 2 * 2 for t in trials[4:]), [t.actions for t in trials]
