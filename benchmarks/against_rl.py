@@ -54,17 +54,16 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     lo, hi = (int(x) for x in args.late.split("-"))
     agents = args.agents.split(",") + (["dyna-q-true"] if args.privileged else [])
-    jobs = [(e, a, s, args.trials) for e in args.envs.split(",") for a in agents
-            for s in seed_list(args.seeds)]
-    if args.jobs > 1:
-        with multiprocessing.Pool(args.jobs) as pool:
-            results = pool.map(run, jobs)
-    else:
-        results = [run(j) for j in jobs]
-    table: dict[tuple[str, str], list[tuple]] = {}
-    for env, agent, seed, actions, reached, oracle in results:
-        table.setdefault((env, agent), []).append((actions[lo - 1:hi], reached[lo - 1:hi], oracle[lo - 1:hi]))
-    for env in args.envs.split(","):
+    for env in args.envs.split(","):  # each environment's table as soon as its runs are done
+        jobs = [(env, a, s, args.trials) for a in agents for s in seed_list(args.seeds)]
+        if args.jobs > 1:
+            with multiprocessing.Pool(args.jobs) as pool:
+                results = pool.map(run, jobs)
+        else:
+            results = [run(j) for j in jobs]
+        table: dict[tuple[str, str], list[tuple]] = {}
+        for e, agent, _seed, actions, reached, oracle in results:
+            table.setdefault((e, agent), []).append((actions[lo - 1:hi], reached[lo - 1:hi], oracle[lo - 1:hi]))
         means = {}
         print(f"{env}, trials {lo}-{hi}, seeds {args.seeds}:")
         for agent in agents:
@@ -75,11 +74,11 @@ def main(argv: list[str] | None = None) -> int:
             means[agent] = statistics.mean(acts)
             label = agent + (" (true state, privileged)" if agent == "dyna-q-true" else "")
             print(f"  {label:34s} mean {statistics.mean(acts):7.1f}  median {statistics.median(acts):6.1f}"
-                  f"  reached {got}/{len(acts)}  oracle mean {statistics.mean(oracle):.1f}")
+                  f"  reached {got}/{len(acts)}  oracle mean {statistics.mean(oracle):.1f}", flush=True)
         if "sbl" in means and "q-learning" in means:
             o = statistics.mean(o for _, _, os_ in table[(env, 'sbl')] for o in os_ if o is not None)
             print(f"  sbl / q-learning {means['sbl'] / means['q-learning']:.2f} (target below 1); "
-                  f"sbl / oracle {means['sbl'] / o:.2f} (target at most 3)")
+                  f"sbl / oracle {means['sbl'] / o:.2f} (target at most 3)", flush=True)
     return 0
 
 
