@@ -72,7 +72,8 @@ def _check_kills(tmp_path: Path, delays: list[float], steps: int) -> None:
     assert _leftovers(out) == [], "what the killed runs left is removed"
     m = read_manifest(out)
     assert m is not None and m["complete"]
-    assert sorted(m["files"]) == ["events.jsonl", "model.sbl", "trials.csv"]
+    # with the actions-per-trial plot of a world with a goal (issue 36)
+    assert sorted(m["files"]) == ["actions.png", "events.jsonl", "model.sbl", "trials.csv"]
     assert Learner.load(out / "model.sbl").step == 30  # the new set, not a mix with an old one
     events = (out / "events.jsonl").read_text().splitlines()
     assert all(json.loads(e)["step"] <= 30 for e in events)
