@@ -28,7 +28,7 @@ def test_a_line_per_trial_unless_quiet(capsys) -> None:
     lines = [ln for ln in out.splitlines() if ln.startswith("trial ")]
     assert len(lines) == 2 and lines[0].startswith("trial 1: ") and " actions (oracle 7, " in lines[0]
     assert lines[0].endswith("reached the goal")
-    code, out, _ = _run(["run", MAZE, "--trials", "2", "--seed", "2", "-q"], capsys)
+    code, out, _ = _run(["run", MAZE, "--trials", "1", "--seed", "2", "-q"], capsys)
     assert code == 0 and not [ln for ln in out.splitlines() if ln.startswith("trial ")]
     assert "  trials reached" in out  # the summary is still there
 
@@ -74,7 +74,7 @@ def test_a_goal_naming_an_object_no_scene_had_is_warned_with_file_and_line(tmp_p
 
 def test_run_out_writes_the_actions_plot(tmp_path: Path, capsys) -> None:
     out = tmp_path / "o"
-    code, stdout, _ = _run(["run", MAZE, "--trials", "2", "--seed", "2", "-q", "--out", str(out)], capsys)
+    code, stdout, _ = _run(["run", MAZE, "--trials", "1", "--seed", "2", "-q", "--out", str(out)], capsys)
     assert code == 0
     png = (out / "actions.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"

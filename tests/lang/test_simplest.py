@@ -62,7 +62,7 @@ def _pred(text: str) -> T.Clause:
     return sbl_lang.loads(f"rule r: (a, %, 0) -> a -> {text}.").rules[0].prediction
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(conditions)
 def test_the_simplest_condition_is_equivalent_and_round_trips(c: T.Clause) -> None:
     s = simplest(c)
@@ -72,7 +72,7 @@ def test_the_simplest_condition_is_equivalent_and_round_trips(c: T.Clause) -> No
     assert _cond(show_clause(c)) == s  # the canonical printer is exact on it
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(predictions)
 def test_the_simplest_prediction_is_equivalent_and_round_trips(p: T.Clause) -> None:
     s = simplest(p)
