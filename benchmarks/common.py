@@ -92,8 +92,9 @@ def geometric_mean_t(logs: list[float]) -> tuple[float, float]:
 #: the keys of a variant that are not homing settings: ``given`` (null: the SBL agent, given
 #: nothing; "odometry": the extension of engine/given/), ``places`` (false: the rules
 #: planner alone, without the place graph), ``agent`` and ``plan`` (objects of AgentConfig
-#: and PlanConfig fields whose values are JSON numbers, true/false or strings)
-AGENT_KEYS = ("given", "places", "agent", "plan")
+#: and PlanConfig fields whose values are JSON numbers, true/false or strings); one tuple
+#: with engine/replication/water.py, whose run_one makes the water maze's runs
+from engine.replication.water import AGENT_KEYS
 
 
 def variants(text: str) -> dict[str, dict]:
