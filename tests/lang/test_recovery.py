@@ -29,19 +29,20 @@ def pathological(size: int) -> str:
 def seconds(text: str, repeat: int = 5) -> float:
     best = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        with pytest.raises(SblSyntaxError) as e:
+        t0 = time.process_time()  # the CPU this process spent: a loaded machine slows the
+        with pytest.raises(SblSyntaxError) as e:  # clock, not the work
             loads(text, "p.sbl")
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     assert [(d.line, d.column) for d in e.value.diagnostics] == [(2, 24), (4, 24)]
     return best
 
 
 def test_recovery_over_comments_full_of_dots_is_linear() -> None:
     loads("scene warm: up.")  # the parser is built outside the timing
+    # The growth, not the speed (benchmarks/parse_scaling.py prints that): 4x the text costs
+    # about 4x the work when linear, 16x when quadratic (before the fix, 320 KB took ~10 s).
     small, large = seconds(pathological(80 * 1024)), seconds(pathological(320 * 1024))
-    assert large < 0.5, large  # was about 10 s
-    assert large / small < 8, (small, large)  # 4 when linear, 16 when quadratic
+    assert large / small < 8, (small, large)
 
 
 @pytest.mark.parametrize("work, pos, start, end", [
