@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from engine.replication import EXPERIMENTS, experiment
-from engine.replication import e7
+from engine.replication import EXPERIMENTS, e7, experiment
 
 
 def test_e7_is_registered_with_the_experiment_interface():
@@ -48,3 +47,15 @@ def test_the_summary_judges_each_world_from_the_runs(rows):
     assert moved["sbl"]["after_move_mean"] is not None and grid["sbl"]["after_move_mean"] is None
     assert [c.quantity.split(":")[0] for c in summary.claims] == ["grid maze", "grid maze, moved"]
     assert summary.figure.startswith(b"\x89PNG")
+
+
+@pytest.mark.slow
+def test_the_quick_run_docs_report_holds_in_every_world(tmp_path):
+    """docs/experiments.md's E7 table: ``sbl experiment e7 --quick --serial --seeds 1-3``."""
+    from engine.replication.harness import run_experiment
+
+    r = run_experiment(e7, [1, 2, 3], quick=True, out=tmp_path)
+    verdicts = {c.quantity: c.verdict for c in r.summary.claims if c.verdict}
+    assert set(verdicts) == {"grid maze: trials 5-15", "grid maze, moved: trials after a move (4-9)",
+                             "MiniGrid Empty-6x6: trials 5-15"}
+    assert set(verdicts.values()) == {"holds"}
