@@ -66,9 +66,19 @@ def test_e6_the_moved_platform_is_found_in_fewer_actions_than_the_first_time():
     assert d["runs_sooner_after_every_move"] == 1
 
 
-# ---- the full runs (the arena, seeds 1-10 or fewer): the claims docs/experiments.md reports
+# ---- the full runs docs/experiments.md reports (seeds, --quick): the claims that hold there
 
-FULL = {"e2": "1-10", "e3": "1-10", "e5": "1-10", "e6": "1-10", "e1": "1-5", "e4": "1-5"}
+FULL = {"e1": ("1-10", True), "e2": ("1-10", False), "e3": ("1-10", False),
+        "e5": ("1-10", True), "e6": ("1-10", True), "e4": ("1-3", False)}
+#: the claims docs/experiments.md reports as holding (the others it reports as they differ)
+HOLDS: dict[str, tuple[str, ...]] = {
+    "e2": ("1 constant sensor against 0", "3 constant sensors against 0"),
+    "e3": ("1 random sensor: early explosion", "2 random sensors: early explosion",
+           "3 random sensors: early explosion", "1 random sensor: ignored after 1000 actions",
+           "3 random sensors: ignored after 1000 actions"),
+    "e5": ("direct after about four trials", "actions per trial fall"),
+    "e6": ("new place found in fewer actions than trial 1",),
+}
 
 
 @pytest.mark.slow
@@ -76,12 +86,9 @@ FULL = {"e2": "1-10", "e3": "1-10", "e5": "1-10", "e6": "1-10", "e1": "1-5", "e4
 def test_the_full_run_meets_the_claims_docs_reports(name, tmp_path):
     from engine.replication.harness import parse_seeds
 
-    r = run_experiment(experiment(name), parse_seeds(FULL[name]), out=tmp_path)
+    seeds, quick = FULL[name]
+    r = run_experiment(experiment(name), parse_seeds(seeds), quick=quick, out=tmp_path)
     assert {p.name for p in tmp_path.iterdir()} == {f"{name}.csv", f"{name}.json", f"{name}.png"}
-    for claim in r.summary.claims:
-        if claim.quantity in HOLDS.get(name, ()):
-            assert claim.verdict == "holds", claim
-
-
-#: the claims that hold in the full runs (the others are reported as they differ)
-HOLDS: dict[str, tuple[str, ...]] = {}
+    verdicts = {c.quantity: c.verdict for c in r.summary.claims}
+    for quantity in HOLDS.get(name, ()):
+        assert verdicts[quantity] == "holds", (quantity, verdicts)
