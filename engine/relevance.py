@@ -22,11 +22,12 @@ if TYPE_CHECKING:  # pragma: no cover
     from .model import Model
 
 IRRELEVANT, RELEVANT, CONSTANT = "irrelevant", "relevant", "constant"
-#: forced relevance (scenario 4) brings a feature back to an action at most this many times:
-#: a feature that is flagged irrelevant again after as many returns stays irrelevant to the
-#: action (a random sensor changes whenever nothing else does, and was forced back without
-#: end; docs/engine.md, M8)
-FORCED_RETURNS = 1
+#: forced relevance (scenario 4) brings a feature back to an action at most this many times
+#: (None: without limit, the paper's rule). 1 meets E3 (a random sensor, which changes
+#: whenever nothing else does, is no longer forced back without end) but leaves a feature
+#: flagged for good, and the left/right swap of tests/agent/test_evidence_scripted.py then
+#: rejects no rule: not kept (docs/engine.md, M8). The returns are counted in the reasons.
+FORCED_RETURNS: int | None = None
 #: flagging a feature irrelevant rejects the action's active rules that read it anywhere (in
 #: a later condition too, where splitting put it), not only those whose first condition is it
 REJECT_READERS = True
@@ -229,7 +230,7 @@ def forced_relevance(
     events: list[Event] = []
     for feature in dict.fromkeys(changed):
         returns = forced_returns(table.flag(feature, action))
-        if returns >= FORCED_RETURNS:
+        if FORCED_RETURNS is not None and returns >= FORCED_RETURNS:
             continue  # brought back before and found irrelevant again: it stays so
         reason = (f"{_FORCED} {returns + 1}: only flagged features changed under {action}"
                   if returns else f"{_FORCED}: only flagged features changed under {action}")
