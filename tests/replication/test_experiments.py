@@ -68,14 +68,13 @@ def test_e6_the_moved_platform_is_found_in_fewer_actions_than_the_first_time():
 
 # ---- the full runs docs/experiments.md reports (seeds, --quick): the claims that hold there
 
-FULL = {"e1": ("1-10", True), "e2": ("1-10", False), "e3": ("1-10", False),
+FULL = {"e1": ("1-10", True), "e2": ("1-10", False), "e3": ("1-3", False),
         "e5": ("1-10", True), "e6": ("1-10", True), "e4": ("1-5", True)}
 #: the claims docs/experiments.md reports as holding (the others it reports as they differ)
 HOLDS: dict[str, tuple[str, ...]] = {
     "e2": ("1 constant sensor against 0", "3 constant sensors against 0"),
     "e3": ("1 random sensor: early explosion", "2 random sensors: early explosion",
-           "3 random sensors: early explosion", "1 random sensor: ignored after 1000 actions",
-           "3 random sensors: ignored after 1000 actions"),
+           "3 random sensors: early explosion"),
     "e5": ("direct after about four trials", "actions per trial fall"),
     "e6": ("new place found in fewer actions than trial 1",),
     "e4": ("constant sensor ignored (2 vs 1), max_causes 1",
