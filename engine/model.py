@@ -259,7 +259,11 @@ class RuleState:
         return {a.obj for a in atoms_of(self.condition)} | {a.obj for a in atoms_of(self.prediction)}
 
     def __repr__(self) -> str:
-        return f"<RuleState {self.status} {self.name}>"
+        # the rule's text, as people read it (issue 36: '<RuleState active F9.1.1>' said
+        # nothing of the rule)
+        from sbl_lang.printer import show
+
+        return f"<{show(self.statement()).strip()}>"  # the status is its first word
 
 
 def _content_key(rs: RuleState) -> _ContentKey:
