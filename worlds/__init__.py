@@ -14,7 +14,7 @@ from pathlib import Path
 from .base import World
 from .events import EventError
 
-__all__ = ["EventError", "World", "load_world"]
+__all__ = ["EventError", "World", "load_world", "loads_world"]
 
 
 def load_world(path: str | Path | None = None) -> World:
@@ -27,6 +27,22 @@ def load_world(path: str | Path | None = None) -> World:
     from . import script
 
     doc, src = script.read_document(path)
+    return _build(doc, src)
+
+
+def loads_world(text: str, name: str = "<text>") -> World:
+    """A world from a script held in memory, as :func:`load_world` makes one from a file;
+    ``name`` stands for the file in messages."""
+    import sbl_lang
+
+    from . import script
+
+    return _build(sbl_lang.loads(text, name), script.Source(text, name))
+
+
+def _build(doc: object, src: object) -> World:
+    from . import script
+
     _, kind, _ = script.world_kind(doc, src)
     if kind == "arena":
         from .arena import ArenaWorld

@@ -47,21 +47,9 @@ def with_lines(text: str, *, actions: tuple[str, ...] | None = None, constants: 
 
 def world_from_text(text: str, name: str = "<experiment>") -> Any:
     """A world from a script held in memory (worlds.load_world reads files)."""
-    import sbl_lang
-    from worlds import script
+    from worlds import loads_world
 
-    doc = sbl_lang.loads(text, name)
-    src = script.Source(text, name)
-    _, kind, _ = script.world_kind(doc, src)
-    if kind == "arena":
-        from worlds.arena import ArenaWorld
-        from worlds.arena_script import arena_spec
-
-        return ArenaWorld(arena_spec(doc, src))
-    from worlds.scripted import ScriptedWorld
-    from worlds.scripted_script import scripted_spec
-
-    return ScriptedWorld(scripted_spec(doc, src))
+    return loads_world(text, name)
 
 
 def learner_for(world: Any, max_causes: int | None | str = "agent") -> Any:

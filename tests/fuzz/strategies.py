@@ -8,12 +8,12 @@ are the language's words and numbers at the edges of what a float holds.
 from __future__ import annotations
 
 import functools
-import re
 from pathlib import Path
 
 from hypothesis import strategies as st
 
-from tests.lang.test_fuzz import LANGUAGE_CHARS, OTHER_CHARS, TOKENS
+from tests.lang.test_fuzz import TOKENS
+from tests.lang.test_fuzz import mutate as _mutate
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -30,7 +30,6 @@ MORE_TOKENS = (
 )  # fmt: skip
 
 ALL_TOKENS = TOKENS + MORE_TOKENS
-_PIECES = re.compile(r"\([^()\n]*\)|->|[A-Za-z_][A-Za-z0-9_.]*|\S|\s+")
 
 
 def example_files(*folders: str) -> list[str]:
@@ -63,24 +62,8 @@ def saved_models() -> tuple[str, ...]:
 
 
 def mutate(draw: st.DrawFn, text: str, tokens: tuple[str, ...] = ALL_TOKENS) -> str:
-    for _ in range(draw(st.integers(min_value=1, max_value=4))):
-        by_token = draw(st.booleans())
-        units = _PIECES.findall(text) if by_token else list(text)
-        if not units:
-            break
-        i = draw(st.integers(min_value=0, max_value=len(units) - 1))
-        op = draw(st.sampled_from(["delete", "insert", "swap", "duplicate"]))
-        if op == "delete":
-            del units[i]
-        elif op == "insert":
-            units.insert(i, draw(st.sampled_from(tokens if by_token else LANGUAGE_CHARS + OTHER_CHARS)))
-        elif op == "swap":
-            j = draw(st.integers(min_value=0, max_value=len(units) - 1))
-            units[i], units[j] = units[j], units[i]
-        else:
-            units.insert(i, units[i])
-        text = "".join(units)
-    return text
+    """The language's mutations (tests/lang/test_fuzz.py), with these readers' words too."""
+    return _mutate(draw, text, tokens)
 
 
 @st.composite

@@ -98,10 +98,9 @@ def test_soups_of_the_languages_tokens(text: str) -> None:
 _PIECES = re.compile(r"\([^()\n]*\)|->|[A-Za-z_][A-Za-z0-9_.]*|\S|\s+")
 
 
-@st.composite
-def mutated_files(draw: st.DrawFn) -> str:
-    """An example file with a few characters or tokens deleted, inserted, swapped or duplicated."""
-    text = draw(st.sampled_from(CORPUS))
+def mutate(draw: st.DrawFn, text: str, tokens: tuple[str, ...] = TOKENS) -> str:
+    """``text`` with a few characters or tokens deleted, inserted, swapped or duplicated
+    (tests/fuzz mutates the other readers' texts with it too)."""
     for _ in range(draw(st.integers(min_value=1, max_value=4))):
         by_token = draw(st.booleans())
         units = _PIECES.findall(text) if by_token else list(text)
@@ -112,9 +111,7 @@ def mutated_files(draw: st.DrawFn) -> str:
         if op == "delete":
             del units[i]
         elif op == "insert":
-            units.insert(
-                i, draw(st.sampled_from(TOKENS if by_token else LANGUAGE_CHARS + OTHER_CHARS))
-            )
+            units.insert(i, draw(st.sampled_from(tokens if by_token else LANGUAGE_CHARS + OTHER_CHARS)))
         elif op == "swap":
             j = draw(st.integers(min_value=0, max_value=len(units) - 1))
             units[i], units[j] = units[j], units[i]
@@ -122,6 +119,12 @@ def mutated_files(draw: st.DrawFn) -> str:
             units.insert(i, units[i])
         text = "".join(units)
     return text
+
+
+@st.composite
+def mutated_files(draw: st.DrawFn) -> str:
+    """An example file with a few characters or tokens deleted, inserted, swapped or duplicated."""
+    return mutate(draw, draw(st.sampled_from(CORPUS)))
 
 
 @settings(max_examples=250)

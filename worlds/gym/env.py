@@ -214,22 +214,9 @@ class SblEnv(gym.Env):
 # ---- the registered worlds
 
 def _from_text(text: str, name: str) -> Any:
-    import sbl_lang
+    from .. import loads_world
 
-    from .. import script
-
-    doc = sbl_lang.loads(text, name)
-    src = script.Source(text, name)
-    _, kind, _ = script.world_kind(doc, src)
-    if kind == "arena":
-        from ..arena import ArenaWorld
-        from ..arena_script import arena_spec
-
-        return ArenaWorld(arena_spec(doc, src))
-    from ..scripted import ScriptedWorld
-    from ..scripted_script import scripted_spec
-
-    return ScriptedWorld(scripted_spec(doc, src))
+    return loads_world(text, name)
 
 
 def water_maze_moved_text() -> str:

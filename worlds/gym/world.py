@@ -39,7 +39,7 @@ import numpy as np
 
 from sbl_lang.terms import Event, Percept, Scene
 
-from ..base import check_seed
+from ..base import Clocked, check_seed
 
 
 class SceneFunctionError(ValueError):
@@ -99,7 +99,7 @@ def discrete_actions(env: Any, names: Iterable[str] | None) -> list[str]:
     return names
 
 
-class GymWorld:
+class GymWorld(Clocked):
     """A ``gymnasium.Env`` as an sbl World (see the module docstring).
 
     Parameters
@@ -178,20 +178,8 @@ class GymWorld:
 
     # ---- the World protocol
     @property
-    def actions(self) -> tuple[str, ...]:
+    def actions(self) -> tuple[str, ...]:  # step, trial, applied: Clocked's
         return tuple(self._index)
-
-    @property
-    def step(self) -> int:
-        return self._step
-
-    @property
-    def trial(self) -> int:
-        return self._trial
-
-    @property
-    def applied(self) -> tuple[Event, ...]:
-        return self._applied
 
     @property
     def goal(self) -> bool:
