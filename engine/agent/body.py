@@ -30,6 +30,11 @@ from typing import Any
 
 from sbl_lang.terms import Scene
 
+#: the spans the agent's tolerances and distances are written for: a 160 x 120 camera image
+#: (x, y, a blob's size) and a scalar reading over 200; a world's declared spans
+#: (:func:`declared_span`) scale them
+REFERENCE_SPANS = {"x": 160.0, "y": 120.0, "size": 160.0 * 120.0, "value": 200.0}
+
 
 class Body:
     """The agent's senses and motors over a world (see the module docstring).

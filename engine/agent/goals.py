@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 
 from sbl_lang.terms import Goal, Percept, Scene
 
+from .body import REFERENCE_SPANS
+
 
 @dataclass(frozen=True)
 class Similarity:
@@ -40,7 +42,8 @@ class Similarity:
     value_abs: float = 4.0
     xy_abs: float = 14.0
     #: the spans of x, y and a value that the absolute tolerances are written for
-    reference: tuple[float, float, float] = (160.0, 120.0, 200.0)
+    reference: tuple[float, float, float] = (
+        REFERENCE_SPANS["x"], REFERENCE_SPANS["y"], REFERENCE_SPANS["value"])
 
     def close(self, attr: str, a: float, b: float, span: float | None = None) -> bool:
         if attr in ("x", "y"):

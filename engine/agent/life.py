@@ -38,7 +38,7 @@ import numpy as np
 from sbl_lang.terms import Goal, Scene
 
 from ..learner import Learner, LearnerConfig
-from .body import Body, Witness
+from .body import REFERENCE_SPANS, Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity, matches
 from .oscillation import OscillationDetector, scene_key
@@ -58,8 +58,7 @@ def learner_config_for(world: Any) -> LearnerConfig:
     surprise (docs/agent.md)."""
     body = world if isinstance(world, Body) else Body(world)
     if body.measured:  # the arena's, scaled to the spans the sensors declare
-        ref = {"size": 160.0 * 120.0, "x": 160.0, "y": 120.0, "value": 200.0}
-        tol = {k: v * ((span / ref[k]) if (span := body.span("", k)) else 1.0)
+        tol = {k: v * ((span / REFERENCE_SPANS[k]) if (span := body.span("", k)) else 1.0)
                for k, v in ARENA_TOLERANCES.items()}
         tol = {k: (int(v) if float(v).is_integer() else v) for k, v in tol.items()}
     else:

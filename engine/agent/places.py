@@ -28,11 +28,13 @@ import numpy as np
 
 from sbl_lang.terms import Scene
 
+from .body import REFERENCE_SPANS
+
 ATTRS = ("size", "x", "y", "value")
 #: the virtual place an edge of ``goal_edges`` leads to: the goal itself, wherever it looks like
 GOAL = -1
 #: the spans a place graph made without a body measures by: a 160 x 120 image
-REFERENCE_SPANS = {"x": 160.0, "y": 120.0, "size": 160.0 * 120.0}
+IMAGE_SPANS = {k: REFERENCE_SPANS[k] for k in ("x", "y", "size")}
 
 
 @dataclass
@@ -50,9 +52,9 @@ class PlaceGraph:
     #: agent passes its body's (engine/agent/body.py); a graph made alone measures as in a
     #: 160 x 120 image. An attribute with no declared span is scaled by the span seen so far
     #: (a value by ``value_span``)
-    declared: Callable[[str, str], float | None] = lambda obj, attr: REFERENCE_SPANS.get(attr)
+    declared: Callable[[str, str], float | None] = lambda obj, attr: IMAGE_SPANS.get(attr)
     #: the span of a scalar ``value`` that no range declares
-    value_span: float = 200.0
+    value_span: float = REFERENCE_SPANS["value"]
     features: Callable[[str, str], bool] = lambda obj, attr: True
     objects: list[str] = field(default_factory=list)
     _present: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
