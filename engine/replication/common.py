@@ -126,6 +126,16 @@ def figure(width: float = 10, height: float = 4.2, cols: int = 1) -> tuple[Any, 
     return fig, axes
 
 
+def label_rules_against_actions(ax: Any, seeds: Any, quick: bool, what: str) -> None:
+    """The axes of Figs. 8 and 9 (E2, E3): active rules, a mean over seeds, against the
+    actions executed."""
+    ax.set_xlabel("actions executed")
+    ax.set_ylabel(f"active rules (mean of {len(seeds)} seeds)")
+    ax.set_title(("grid maze (quick)" if quick else "arena") + f": scalability in {what}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def png(fig: Any) -> bytes:
     import matplotlib.pyplot as plt
 

@@ -20,7 +20,7 @@ import statistics
 
 import numpy as np
 
-from .common import figure, png, sequence_run
+from .common import figure, label_rules_against_actions, png, sequence_run
 from .harness import Claim, Summary
 
 NAME = "e2"
@@ -84,9 +84,5 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
                 label=f"{c} const." if c else "0 const. (reference)")
     nc = np.array([noise[s]["active"] for s in seeds])
     ax.plot(x, nc.mean(axis=0), color="grey", lw=0.8, alpha=0.7, label="0 const., other noise")
-    ax.set_xlabel("actions executed")
-    ax.set_ylabel(f"active rules (mean of {len(seeds)} seeds)")
-    ax.set_title(("grid maze (quick)" if quick else "arena") + ": scalability in constant sensors")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    label_rules_against_actions(ax, seeds, quick, "constant sensors")
     return Summary(data, claims, png(fig), [f"a sequence of 50 actions repeated: {n} actions"])

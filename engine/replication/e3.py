@@ -15,7 +15,7 @@ import statistics
 
 import numpy as np
 
-from .common import figure, linear_fit, png, sequence_run
+from .common import figure, label_rules_against_actions, linear_fit, png, sequence_run
 from .harness import Claim, Summary
 
 NAME = "e3"
@@ -97,9 +97,5 @@ def summarise(rows: list[dict], quick: bool) -> Summary:
         ax.plot(x, curves.mean(axis=0), style, lw=1.3 if k else 1.0,
                 color="grey" if k == 0 else f"C{k - 1}",
                 label=f"{k} rand." if k else "0 rand. (reference)")
-    ax.set_xlabel("actions executed")
-    ax.set_ylabel(f"active rules (mean of {len(seeds)} seeds)")
-    ax.set_title(("grid maze (quick)" if quick else "arena") + ": scalability in random sensors")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    label_rules_against_actions(ax, seeds, quick, "random sensors")
     return Summary(data, claims, png(fig), [f"a sequence of 50 actions repeated: {n} actions"])
