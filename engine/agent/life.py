@@ -183,6 +183,7 @@ class Agent:
         # by those seen (engine/agent/places.py)
         self.planner.declared = self.body.span
         self.planner.places.optimism = self.config.place_optimism
+        self.planner.places.features_key = self._relevance_key  # its relevance mask, kept
         #: M11's oscillation between goals (and plans that undo each other), detected and
         #: logged; the agent's response is the ``patience`` count's exploratory burst
         self.oscillation = OscillationDetector(
@@ -250,6 +251,14 @@ class Agent:
         feature = f"{obj}.{attr}"
         actions = self.body.actions
         return any(table.is_relevant(feature, a) for a in actions) if actions else True
+
+    def _relevance_key(self) -> tuple:
+        """What ``_relevant_anywhere`` answers from (a place graph keeps its relevance mask
+        while this is the same): the table's changed features (a set that only grows) and
+        flags' states (``is_relevant`` reads nothing else), and the actions offered now."""
+        table = self.learner.model.relevance
+        return (table, table.changed, len(table.changed),
+                tuple((f, a, fl.state) for f, a, fl in table.items()), self.body.actions)
 
     # ---- bookkeeping
     def emit(self, record: dict) -> None:

@@ -13,11 +13,18 @@ shortest path in actions from the current place to a place of the goal scene
 
 Scenes become vectors once (log sizes, locations and values per object,
 presence as a mask), so matching a scene against every place is one numpy
-expression.
+expression. What a step asks again is kept until what it depends on changes
+(issue 37, a whole run near the world's floor): a scene's vector and its
+distances to the places (the places founded since are appended, rows are
+independent), the relevance mask (while ``features_key`` says the same), the
+places' scaled values (a new place appends its row) and the reversed edges
+Dijkstra walks (``link`` updates the one edge that changed). Each gives the
+same numbers, bit for bit, as recomputing it (tests/agent/test_places_cache.py).
 """
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
 from collections import Counter, deque
@@ -89,13 +96,35 @@ class PlaceGraph:
     _scaled: np.ndarray | None = None
     #: the lowest and highest raw value seen of each attribute (for spans no range declares)
     _seen: dict = field(default_factory=dict)
+    #: what ``features`` answers depends on, ``features_key()`` (None: unknown, the mask is
+    #: asked again every time); the agent passes its relevance table's state
+    features_key: Callable[[], object] | None = None
+    # ---- kept until what they depend on changes (see the module's docstring)
+    #: bumped whenever the spans (hence every scaled value) may have changed
+    _scale_version: int = 0
+    _index: dict = field(default_factory=dict)
+    _indexed: int = -1
+    #: (key, objects' mask, attributes' mask, version): the version is bumped when the mask changes
+    _mask_cache: tuple | None = None
+    #: id(scene) -> (scene, objects, present, vals), the latest few scenes
+    _vectors: dict = field(default_factory=dict)
+    #: id(scene) -> (scene, token, places measured, distances, scaled values)
+    _dists: dict = field(default_factory=dict)
+    #: the reversed edges: place -> [(edge's position in ``edges``, from place, step cost)],
+    #: in the order of ``edges``; ``_epos`` the positions, ``_tried`` the actions known per place
+    _into: dict = field(default_factory=dict)
+    _epos: dict = field(default_factory=dict)
+    _into_unreliability: float | None = None
+    _tried: list = field(default_factory=list)
+    _acts: set = field(default_factory=set)
 
     def __len__(self) -> int:
         return self._present.shape[0]
 
     # ---- vectors
     def _grow(self, names: Iterable[str]) -> None:
-        new = [n for n in names if n not in self.objects]
+        known = self._object_index()
+        new = [n for n in names if n not in known]
         if not new:
             return
         self.objects.extend(new)
@@ -106,21 +135,46 @@ class PlaceGraph:
             [self._present.reshape(n, old), np.zeros((n, k), dtype=bool)], axis=1)
         self._vals = np.concatenate(
             [self._vals.reshape(n, old, len(ATTRS)), np.full((n, k, len(ATTRS)), np.nan)], axis=1)
+        self._rescale()
+
+    def _object_index(self) -> dict:
+        """Object name -> its first column (``objects.index``)."""
+        if self._indexed != len(self.objects):
+            self._index = {}
+            for i, o in enumerate(self.objects):
+                self._index.setdefault(o, i)
+            self._indexed = len(self.objects)
+        return self._index
+
+    def _rescale(self) -> None:
         self._spans = self._scaled = None
+        self._scale_version += 1
 
     def vector(self, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+        """A scene as vectors over the objects known (presence, raw values); read-only, and
+        the same arrays while the scene and the objects are (a scene asked again has been
+        measured: it adds no object and widens no span)."""
+        hit = self._vectors.get(id(scene))
+        if hit is not None and hit[0] is scene and hit[1] == len(self.objects):
+            return hit[2], hit[3]
         self._grow(p.name for p in scene.percepts)
         m = len(self.objects)
+        index = self._object_index()
         present = np.zeros(m, dtype=bool)
         vals = np.full((m, len(ATTRS)), np.nan)
         for p in scene.percepts:
-            i = self.objects.index(p.name)
+            i = index[p.name]
             present[i] = True
             for k, v in p.attrs:
                 if k in ATTRS:
                     j = ATTRS.index(k)
                     vals[i, j] = float(v)
                     self._see(k, float(v))
+        present.setflags(write=False)
+        vals.setflags(write=False)
+        if len(self._vectors) >= 8:
+            del self._vectors[next(iter(self._vectors))]
+        self._vectors[id(scene)] = (scene, len(self.objects), present, vals)
         return present, vals
 
     # ---- scales
@@ -128,7 +182,7 @@ class PlaceGraph:
         lo, hi = self._seen.get(attr, (v, v))
         if v < lo or v > hi:
             self._seen[attr] = (min(lo, v), max(hi, v))
-            self._spans = self._scaled = None
+            self._rescale()
         elif attr not in self._seen:
             self._seen[attr] = (v, v)
 
@@ -170,11 +224,29 @@ class PlaceGraph:
         return self._scaled
 
     def _mask(self) -> tuple[np.ndarray, np.ndarray]:
-        """Which objects and which of their attributes count (relevance may change)."""
+        """Which objects and which of their attributes count (relevance may change): asked of
+        ``features`` again only when ``features_key()`` or the objects changed."""
+        return self._masked()[:2]
+
+    def _masked(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """``_mask()`` and its version (bumped whenever the mask changes)."""
+        key = None if self.features_key is None else (len(self.objects), self.features_key())
+        cached = self._mask_cache
+        if key is not None and cached is not None and cached[0] == key:
+            return cached[1], cached[2], cached[3]
         obj = np.array([self.features(o, "exists") or any(self.features(o, a) for a in ATTRS)
                         for o in self.objects], dtype=bool)
-        att = np.array([[self.features(o, a) for a in ATTRS] for o in self.objects], dtype=bool)
-        return obj, att.reshape(len(self.objects), len(ATTRS))
+        att = np.array([[self.features(o, a) for a in ATTRS] for o in self.objects],
+                       dtype=bool).reshape(len(self.objects), len(ATTRS))
+        if (cached is not None and cached[1].shape == obj.shape and cached[2].shape == att.shape
+                and np.array_equal(cached[1], obj) and np.array_equal(cached[2], att)):
+            obj, att, version = cached[1], cached[2], cached[3]  # distances kept still hold
+        else:
+            obj.setflags(write=False)
+            att.setflags(write=False)
+            version = 0 if cached is None else cached[3] + 1
+        self._mask_cache = (key, obj, att, version)
+        return obj, att, version
 
     def distances(self, present: np.ndarray, vals: np.ndarray) -> np.ndarray:
         """The scene distance from one vector to every place's first scene."""
@@ -182,6 +254,33 @@ class PlaceGraph:
             return np.zeros(0)
         present, vals = self._padded(present, vals)
         return self._distance(self._present, self._places_scaled(), present, self._scale_vals(vals))
+
+    def _scene_distances(self, scene: Scene) -> np.ndarray:
+        """``distances(*vector(scene))``, read-only, kept for the latest few scenes: the places
+        founded since are measured and appended (a row depends on its place alone) while
+        the objects, the spans, the mask and ``presence`` are as they were."""
+        present, vals = self.vector(scene)
+        n = len(self)
+        if n == 0:
+            return np.zeros(0)
+        P, V = self._present, self._places_scaled()
+        obj, att, masked = self._masked()
+        token = (len(self.objects), self._scale_version, masked, self.presence)
+        hit = self._dists.get(id(scene))
+        if hit is not None and hit[0] is scene and hit[1] == token and hit[2] <= n:
+            done, d, scaled = hit[2], hit[3], hit[4]
+            if done == n:
+                return d
+            d = np.concatenate([d, self._distance(P[done:], V[done:], present, scaled, (obj, att))])
+        else:
+            present, vals = self._padded(present, vals)
+            scaled = self._scale_vals(vals)
+            d = self._distance(P, V, present, scaled, (obj, att))
+        d.setflags(write=False)
+        if hit is None and len(self._dists) >= 8:
+            del self._dists[next(iter(self._dists))]
+        self._dists[id(scene)] = (scene, token, n, d, scaled)
+        return d
 
     def between(self, a: Scene, b: Scene) -> float:
         """The scene distance between two scenes, in the measure places are made with."""
@@ -195,13 +294,16 @@ class PlaceGraph:
     def _padded(self, present: np.ndarray, vals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A scene vector made before objects were added, widened to every object known now."""
         m = len(self.objects)
+        if present.shape[0] == m and vals.shape[0] == m:
+            return present, vals
         present = np.pad(present, (0, m - present.shape[0]))
         vals = np.pad(vals, ((0, m - vals.shape[0]), (0, 0)), constant_values=np.nan)
         return present, vals
 
-    def _distance(self, P: np.ndarray, V: np.ndarray, present: np.ndarray, vals: np.ndarray) -> np.ndarray:
+    def _distance(self, P: np.ndarray, V: np.ndarray, present: np.ndarray, vals: np.ndarray,
+                  mask: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """The distance from one scene vector to each of the rows ``P``, ``V``."""
-        obj, att = self._mask()
+        obj, att = mask if mask is not None else self._mask()
         mismatch = (P != present[None, :]) & obj[None, :]
         d = self.presence * mismatch.sum(axis=1)
         both = P & present[None, :] & obj[None, :]
@@ -211,17 +313,21 @@ class PlaceGraph:
 
     # ---- learning
     def place_of(self, scene: Scene, create: bool = True) -> int | None:
-        present, vals = self.vector(scene)
-        d = self.distances(present, vals)
+        d = self._scene_distances(scene)
         if d.size and d.min() <= self.radius:
             return int(d.argmin())
         if not create:
             return None
+        present, vals = self.vector(scene)
         m = len(self.objects)
         n = len(self)
         self._present = np.vstack([self._present.reshape(n, m), present[None, :]])
         self._vals = np.concatenate([self._vals.reshape(n, m, len(ATTRS)), vals[None, :, :]], axis=0)
-        self._scaled = None
+        if self._scaled is not None and self._spans is not None and self._scaled.shape == (n, m, len(ATTRS)):
+            # the new place's row alone (values scale elementwise, the spans are as they were)
+            self._scaled = np.concatenate([self._scaled, self._scale_vals(vals[None, :, :])], axis=0)
+        else:
+            self._scaled = None
         self.visits.append(0)
         return len(self) - 1
 
@@ -239,10 +345,56 @@ class PlaceGraph:
         seen.append(q)
         still = self._idle.setdefault((p, action), deque(maxlen=self.memory))
         still.append(bool(idle))
-        self.edges[(p, action)] = Counter(seen)
+        old = self.edges.get((p, action))
+        new = self.edges[(p, action)] = Counter(seen)
+        self._relink((p, action), old, new)
         self.visits[q] += 1
         self._version += 1
         return p, q
+
+    def _relink(self, edge: tuple[int, str], old: Counter | None, new: Counter) -> None:
+        """Keep the reversed edges (``_likely``'s) as ``edges`` now are, one edge having changed."""
+        if self._into_unreliability != self.unreliability or len(self._epos) + (old is None) != len(self.edges):
+            self._into_unreliability = None  # rebuilt from ``edges`` when next needed
+            return
+        p = edge[0]
+        if old is None:
+            self._epos[edge] = len(self._epos)
+            self._acts.add(edge[1])
+            while len(self._tried) <= p:
+                self._tried.append(0)
+            self._tried[p] += 1
+        pos = self._epos[edge]
+        total = sum(new.values())
+        for q in old or ():
+            if q not in new:
+                into = self._into[q]
+                del into[bisect.bisect_left(into, (pos,))]
+        for q, n in new.items():
+            entry = (pos, p, 1.0 + self.unreliability * -math.log(n / total))
+            into = self._into.setdefault(q, [])
+            i = bisect.bisect_left(into, (pos,))
+            if old is not None and q in old:
+                into[i] = entry
+            else:
+                into.insert(i, entry)
+
+    def _reversed(self) -> dict:
+        """The reversed edges, rebuilt from ``edges`` when they were not kept up to date."""
+        if self._into_unreliability != self.unreliability or len(self._epos) != len(self.edges):
+            self._into, self._epos, self._tried, self._acts = {}, {}, [], set()
+            for pos, ((p, a), out) in enumerate(self.edges.items()):
+                self._epos[(p, a)] = pos
+                self._acts.add(a)
+                while len(self._tried) <= p:
+                    self._tried.append(0)
+                self._tried[p] += 1
+                total = sum(out.values())
+                for q, n in out.items():
+                    self._into.setdefault(q, []).append(
+                        (pos, p, 1.0 + self.unreliability * -math.log(n / total)))
+            self._into_unreliability = self.unreliability
+        return self._into
 
     def idle(self, p: int, action: str) -> bool:
         """Whether every remembered outcome of ``action`` from place ``p`` left the scene unchanged."""
@@ -251,8 +403,7 @@ class PlaceGraph:
 
     def near(self, scene: Scene, radius: float) -> list[int]:
         """The places whose first scene is within ``radius`` of a scene, nearest first."""
-        present, vals = self.vector(scene)
-        d = self.distances(present, vals)
+        d = self._scene_distances(scene)
         idx = np.nonzero(d <= radius)[0]
         return [int(i) for i in idx[np.argsort(d[idx], kind="stable")]]
 
@@ -321,30 +472,32 @@ class PlaceGraph:
     def _likely(self, targets: set[int]) -> dict[int, float]:
         """Dijkstra over the reversed edges; a step costs one action plus ``-log`` of
         how often it led where it is taken to lead."""
-        into: dict[int, list[tuple[int, float]]] = {}
-        for (p, a), out in self.edges.items():
-            total = sum(out.values())
-            for q, n in out.items():
-                into.setdefault(q, []).append((p, 1.0 + self.unreliability * -math.log(n / total)))
+        into = self._reversed()
+        goal_into = None
         if GOAL in targets:
+            goal_into = list(into.get(GOAL, ()))
             for (p, _), share in self.goal_edges.items():
-                into.setdefault(GOAL, []).append((p, 1.0 + self.unreliability * -math.log(share)))
+                goal_into.append((0, p, 1.0 + self.unreliability * -math.log(share)))
         dist = {t: 0.0 for t in targets}
         if self.optimism > 0:
-            seen = {a for (_, a) in self.edges}
+            k = len(self._acts)
+            tried = self._tried
+            value = 1.0 + self.optimism
             for p in range(len(self)):
-                if p not in dist and any((p, a) not in self.edges for a in seen):
-                    dist[p] = 1.0 + self.optimism
+                if p not in dist and (tried[p] if p < len(tried) else 0) < k:
+                    dist[p] = value
         heap = [(c, t) for t, c in sorted(dist.items())]
         heapq.heapify(heap)
+        pop, push, get = heapq.heappop, heapq.heappush, dist.get
+        inf = math.inf
         while heap:
-            c, q = heapq.heappop(heap)
-            if c > dist.get(q, math.inf):
+            c, q = pop(heap)
+            if c > get(q, inf):
                 continue
-            for p, w in into.get(q, ()):
-                if c + w < dist.get(p, math.inf) - 1e-12:
+            for _, p, w in (goal_into if q == GOAL and goal_into is not None else into.get(q, ())):
+                if c + w < get(p, inf) - 1e-12:
                     dist[p] = c + w
-                    heapq.heappush(heap, (c + w, p))
+                    push(heap, (c + w, p))
         return dist
 
     def _expected(self, targets: set[int], sweeps: int = 200) -> dict[int, float]:
@@ -415,8 +568,7 @@ class PlaceGraph:
         if not targets or len(self) == 0:
             return None
         dist = self.steps_to(targets)
-        present, vals = self.vector(scene)
-        d = self.distances(present, vals)
+        d = self._scene_distances(scene)
         order = np.argsort(d, kind="stable")[:neighbours]
         scores: dict[str, list[float]] = {}
         nearest = float(d[order[0]]) if len(order) else math.inf
