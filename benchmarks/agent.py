@@ -12,7 +12,9 @@ thread (as benchmarks/world.py):
   oracle's searches and the rest (the agent: choosing, learning, homing, the map).
 
 The ratio printed is the world's cycles/s over the run's (1.0: the agent costs nothing
-beyond its world; the target is at most 1.5), with and without the oracle's time.
+beyond its world; the target is at most 1.5), with and without the oracle's time, and
+the same of CPU time (this process's: steadier than the wall clock on a machine shared
+with other work). The world alone is measured before and after the runs, the best kept.
 
     python benchmarks/agent.py [--seed 2] [--trials 9] [--given none,odometry]
                                [--world-cycles 300] [--profile FILE]
@@ -49,20 +51,22 @@ class Timed:
             self.calls += 1
 
 
-def world_rate(cycles: int, repeat: int, seed: int) -> float:
+def world_rate(cycles: int, repeat: int, seed: int) -> tuple[float, float]:
+    """The world's own cycles/s, of wall-clock and of this process's CPU time (best runs)."""
     from worlds import load_world
 
     w = load_world(None)
-    best = float("inf")
+    wall = cpu = float("inf")
     for _ in range(repeat):
         w.reset(seed=seed)
         pick = np.random.default_rng(seed)
         acts = w.actions
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(cycles):
             w.act(acts[pick.integers(len(acts))])
-        best = min(best, time.perf_counter() - t0)
-    return cycles / best
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    return cycles / wall, cycles / cpu
 
 
 def run_rate(given: str | None, seed: int, trials: int, profile: str | None) -> dict[str, float]:
@@ -81,7 +85,7 @@ def run_rate(given: str | None, seed: int, trials: int, profile: str | None) -> 
                         witness=Witness(world),
                         homing=HomingConfig() if given == "odometry" else None)
     prof = cProfile.Profile() if profile else None
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if prof:
         prof.enable()
     agent.start(seed)
@@ -89,8 +93,8 @@ def run_rate(given: str | None, seed: int, trials: int, profile: str | None) -> 
     if prof:
         prof.disable()
         prof.dump_stats(profile)
-    wall = time.perf_counter() - t0
-    return {"actions": res.summary["actions"], "cycles": act.calls, "wall": wall,
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"actions": res.summary["actions"], "cycles": act.calls, "wall": wall, "cpu": cpu,
             "world": act.seconds, "oracle": oracle.seconds,
             "reached": sum(t.reached for t in res.trials)}
 
@@ -108,24 +112,35 @@ def main() -> None:
                     help="cProfile the runs to FILE.<given> (read with python -m pstats)")
     args = ap.parse_args()
     print(one_core())
-    floor = world_rate(args.world_cycles, args.repeat, args.seed)
-    print(f"world alone: {floor:.1f} cycles/s ({args.world_cycles} random actions, "
-          f"best of {args.repeat})")
+    floor, floor_cpu = world_rate(args.world_cycles, args.repeat, args.seed)
+    print(f"world alone: {floor:.1f} cycles/s, {floor_cpu:.1f} per CPU second "
+          f"({args.world_cycles} random actions, best of {args.repeat})")
+    runs = {}
     for g in args.given.split(","):
         given = None if g == "none" else g
-        r = run_rate(given, args.seed, args.trials,
-                     f"{args.profile}.{g}" if args.profile else None)
+        runs[g] = run_rate(given, args.seed, args.trials,
+                           f"{args.profile}.{g}" if args.profile else None)
+    # the floor again after the runs (best of both): a machine shared with other work is
+    # measured at its quietest, as the runs' CPU time is
+    again, again_cpu = world_rate(args.world_cycles, args.repeat, args.seed)
+    floor, floor_cpu = max(floor, again), max(floor_cpu, again_cpu)
+    print(f"world alone again: {again:.1f} cycles/s, {again_cpu:.1f} per CPU second; "
+          f"the floor: {floor:.1f} and {floor_cpu:.1f}")
+    for g, r in runs.items():
         rate = r["cycles"] / r["wall"]
         rest = r["wall"] - r["world"] - r["oracle"]
         no_oracle = r["cycles"] / (r["wall"] - r["oracle"])
-        name = "SBL agent (given nothing)" if given is None else f"--given {given}"
+        name = "SBL agent (given nothing)" if g == "none" else f"--given {g}"
         print(f"\n{name}: {r['actions']} actions, {r['cycles']} world cycles in "
-              f"{args.trials} trials ({r['reached']} reached), {r['wall']:.1f} s")
-        print(f"  world act {r['world']:.1f} s ({100 * r['world'] / r['wall']:.0f} %), "
+              f"{args.trials} trials ({r['reached']} reached), {r['wall']:.1f} s "
+              f"({r['cpu']:.1f} s of CPU)")
+        print(f"  world act {r['world']:.1f} s ({100 * r['world'] / r['wall']:.0f} %; "
+              f"{1000 * r['world'] / r['cycles']:.1f} ms a cycle, alone {1000 / floor:.1f}), "
               f"oracle {r['oracle']:.1f} s ({100 * r['oracle'] / r['wall']:.0f} %), "
               f"the rest {rest:.1f} s ({100 * rest / r['wall']:.0f} %)")
         print(f"  {rate:.1f} cycles/s: {floor / rate:.2f}x the world's floor "
-              f"({floor / no_oracle:.2f}x without the oracle's searches; target <= 1.5x)")
+              f"({floor / no_oracle:.2f}x without the oracle's searches; target <= 1.5x); "
+              f"of CPU time {floor_cpu * r['cpu'] / r['cycles']:.2f}x")
 
 
 if __name__ == "__main__":
