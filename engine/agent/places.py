@@ -459,19 +459,28 @@ class PlaceGraph:
         ``values`` says how (see :meth:`_likely` and :meth:`_expected`); the answer
         is remembered until the graph changes.
         """
+        return self._steps_of(targets).settle(None)
+
+    def _steps_of(self, targets: set[int]) -> _Settled | _Backward:
+        """The costs to the goal places as far as computed, kept until the graph changes."""
         edges = frozenset(self.goal_edges.items()) if GOAL in targets else frozenset()
         key = (frozenset(targets), self._version, edges)
-        dist = self._steps.get(key)
-        if dist is None:
-            dist = self._expected(targets) if self.values == "expected" else self._likely(targets)
+        found = self._steps.get(key)
+        if found is None:
+            found = (_Settled(self._expected(targets)) if self.values == "expected"
+                     else self._backward(targets))
             if len(self._steps) > 16:
                 self._steps.clear()
-            self._steps[key] = dist
-        return dist
+            self._steps[key] = found
+        return found
 
     def _likely(self, targets: set[int]) -> dict[int, float]:
         """Dijkstra over the reversed edges; a step costs one action plus ``-log`` of
         how often it led where it is taken to lead."""
+        return self._backward(targets).settle(None)
+
+    def _backward(self, targets: set[int]) -> _Backward:
+        """``_likely``'s Dijkstra, begun: run as far as the places asked of it need."""
         into = self._reversed()
         goal_into = None
         if GOAL in targets:
@@ -488,17 +497,9 @@ class PlaceGraph:
                     dist[p] = value
         heap = [(c, t) for t, c in sorted(dist.items())]
         heapq.heapify(heap)
-        pop, push, get = heapq.heappop, heapq.heappush, dist.get
-        inf = math.inf
-        while heap:
-            c, q = pop(heap)
-            if c > get(q, inf):
-                continue
-            for _, p, w in (goal_into if q == GOAL and goal_into is not None else into.get(q, ())):
-                if c + w < get(p, inf) - 1e-12:
-                    dist[p] = c + w
-                    push(heap, (c + w, p))
-        return dist
+        # a place's cost is final once it is taken off the heap when every step costs more
+        # than nothing (at least 1 while ``unreliability`` >= 0)
+        return _Backward(into, goal_into, dist, heap, final=self.unreliability >= 0)
 
     def _expected(self, targets: set[int], sweeps: int = 200) -> dict[int, float]:
         """Value iteration: V(p) = min over actions of 1 + sum_q P(q | p, a) V(q), V = 0 on a target.
@@ -567,11 +568,20 @@ class PlaceGraph:
         """
         if not targets or len(self) == 0:
             return None
-        dist = self.steps_to(targets)
         d = self._scene_distances(scene)
         order = np.argsort(d, kind="stable")[:neighbours]
         scores: dict[str, list[float]] = {}
         nearest = float(d[order[0]]) if len(order) else math.inf
+        # the costs of the outcomes the nearest places' edges lead to are all it reads
+        actions = tuple(actions)
+        needed: set[int] = set()
+        for i in order:
+            i = int(i)
+            if d[i] > reach or d[i] > nearest + self.slack or i in targets:
+                break
+            for a in actions:
+                needed.update(self.edges.get((i, a), ()))
+        dist = self._steps_of(targets).settle(needed)
         for i in order:
             i = int(i)
             if d[i] > reach or d[i] > nearest + self.slack:
@@ -609,3 +619,55 @@ class PlaceGraph:
         best = min(scores, key=lambda a: (scores[a][0] / scores[a][1], tuple(actions).index(a)))
         return best, scores[best][0] / scores[best][1]
 
+
+
+
+class _Settled:
+    """Costs to the goal computed all at once (value iteration)."""
+
+    def __init__(self, dist: dict[int, float]) -> None:
+        self.dist = dist
+
+    def settle(self, needed: set[int] | None) -> dict[int, float]:
+        return self.dist
+
+
+class _Backward:
+    """Dijkstra from the goal places over the reversed edges, run only as far as asked.
+
+    ``settle(needed)`` pops places until every place of ``needed`` has been taken off
+    the heap (its cost final) or the heap is empty; ``settle(None)`` runs to the end.
+    Stopping and going on later pops and relaxes in the very order one run does, so the
+    costs (and the dict's order) are those of one run; a place not yet taken off may
+    hold a cost not yet final, so only the places asked for are to be read.
+    """
+
+    def __init__(self, into: dict, goal_into: list | None, dist: dict[int, float],
+                 heap: list[tuple[float, int]], final: bool) -> None:
+        self.into, self.goal_into, self.dist, self.heap, self.final = into, goal_into, dist, heap, final
+        self.settled: set[int] = set()
+
+    def settle(self, needed: set[int] | None) -> dict[int, float]:
+        heap, dist, settled = self.heap, self.dist, self.settled
+        if not heap:
+            return dist
+        left = None if needed is None or not self.final else {q for q in needed if q not in settled}
+        if left is not None and not left:
+            return dist
+        into, goal_into = self.into, self.goal_into
+        pop, push, get = heapq.heappop, heapq.heappush, dist.get
+        inf = math.inf
+        while heap:
+            c, q = pop(heap)
+            if c > get(q, inf):
+                continue
+            settled.add(q)
+            for _, p, w in (goal_into if q == GOAL and goal_into is not None else into.get(q, ())):
+                if c + w < get(p, inf) - 1e-12:
+                    dist[p] = c + w
+                    push(heap, (c + w, p))
+            if left is not None:
+                left.discard(q)
+                if not left:
+                    break
+        return dist

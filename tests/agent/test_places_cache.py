@@ -198,3 +198,46 @@ def test_the_mask_is_asked_again_only_when_its_key_changes():
     plain.place_of(a, create=False)
     plain.place_of(a, create=False)
     assert rel.asked > asked
+
+
+def test_dijkstra_stopped_where_asked_gives_final_costs_and_goes_on_as_one_run():
+    for seed in range(6):
+        rng = np.random.default_rng(200 + seed)
+        pg = PlaceGraph(radius=0.05, optimism=float(seed % 3), unreliability=1.0 + 0.5 * (seed % 2))
+        for i in range(30):
+            pg.place_of(Scene(None, (Percept("red", (("x", 20.0 * (i % 6)), ("y", 24.0 * (i // 6)))),)))
+        for _ in range(150):
+            p = int(rng.integers(len(pg)))
+            pg.link(p, str(rng.choice(("a", "b", "c"))), int((p + rng.choice((1, 2, 5, 11))) % len(pg)))
+        targets = {int(t) for t in rng.choice(len(pg), size=2, replace=False)}
+        want = ref_likely(pg, targets)
+        state = pg._backward(targets)
+        for _ in range(4):  # asked for a few places at a time, as best_action asks
+            needed = {int(q) for q in rng.choice(len(pg), size=3, replace=False)}
+            got = state.settle(needed)
+            for q in needed:
+                assert (q in got) == (q in want) and (q not in want or got[q].hex() == want[q].hex())
+        assert list(state.settle(None).items()) == list(want.items())
+
+
+def test_best_action_reads_only_final_costs():
+    """best_action with the Dijkstra run only as far as it needs chooses as with it run through."""
+    chosen = 0
+    for seed in range(3):
+        rng = np.random.default_rng(300 + seed)
+        pg = PlaceGraph(radius=0.3, declared=declared, optimism=float(seed) * 3.0, slack=0.3)
+        scenes = [random_scene(rng, 0)]
+        for step in range(120):
+            scene = scenes[int(rng.integers(len(scenes)))] if rng.random() < 0.5 else random_scene(rng, step)
+            pg.add(scenes[-1], str(rng.choice(("left", "right", "forward"))), scene)
+            scenes.append(scene)
+            if step % 5:
+                continue
+            targets = {int(t) for t in rng.choice(len(pg), size=int(rng.integers(1, 4)), replace=False)}
+            got = pg.best_action(scenes[-1], targets, ("left", "right", "forward"), reach=2.0)
+            pg._steps.clear()
+            pg.steps_to(targets)  # the same key, now run through: best_action reads the whole dict
+            again = pg.best_action(scenes[-1], targets, ("left", "right", "forward"), reach=2.0)
+            assert got == again
+            chosen += got is not None
+    assert chosen > 10  # the comparison is of steps, not only of Nones
