@@ -489,13 +489,18 @@ class PlaceGraph:
                 goal_into.append((0, p, 1.0 + self.unreliability * -math.log(share)))
         dist = {t: 0.0 for t in targets}
         if self.optimism > 0:
-            k = len(self._acts)
-            tried = self._tried
-            value = 1.0 + self.optimism
-            for p in range(len(self)):
-                if p not in dist and (tried[p] if p < len(tried) else 0) < k:
-                    dist[p] = value
-        heap = [(c, t) for t, c in sorted(dist.items())]
+            # the places (in order) with an action not yet taken from them that was taken somewhere
+            n = len(self)
+            tried = np.zeros(n, dtype=np.int64)
+            known = min(n, len(self._tried))
+            tried[:known] = self._tried[:known]
+            untried = dict.fromkeys(np.flatnonzero(tried < len(self._acts)).tolist(), 1.0 + self.optimism)
+            for t in dist:
+                untried.pop(t, None)
+            dist.update(untried)
+        # no two entries are ever equal (a place is pushed again only at a lower cost), so
+        # the heap pops in one order however it was laid out
+        heap = list(zip(dist.values(), dist.keys()))
         heapq.heapify(heap)
         # a place's cost is final once it is taken off the heap when every step costs more
         # than nothing (at least 1 while ``unreliability`` >= 0)
