@@ -17,7 +17,10 @@ the same of CPU time (this process's: steadier than the wall clock on a machine 
 with other work). The world alone is measured before and after the runs, the best kept.
 
     python benchmarks/agent.py [--seed 2] [--trials 9] [--given none,odometry]
-                               [--world-cycles 300] [--profile FILE]
+                               [--world-cycles 300] [--profile FILE] [--life STEPS]
+
+``--life 2000`` adds a life of 2,000 actions in ten deciles: the world's and the agent's
+CPU ms a step as the agent's places grow (the arena soak's growth, split).
 """
 
 from __future__ import annotations
@@ -37,17 +40,18 @@ from benchmarks.world import one_core
 
 
 class Timed:
-    """Wall-clock time spent in a callable (a world's ``act``, its oracle)."""
+    """Wall-clock and CPU time spent in a callable (a world's ``act``, its oracle)."""
 
     def __init__(self, fn):
-        self.fn, self.seconds, self.calls = fn, 0.0, 0
+        self.fn, self.seconds, self.cpu, self.calls = fn, 0.0, 0.0, 0
 
     def __call__(self, *a, **kw):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             return self.fn(*a, **kw)
         finally:
             self.seconds += time.perf_counter() - t0
+            self.cpu += time.process_time() - c0
             self.calls += 1
 
 
@@ -95,8 +99,33 @@ def run_rate(given: str | None, seed: int, trials: int, profile: str | None) -> 
         prof.dump_stats(profile)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     return {"actions": res.summary["actions"], "cycles": act.calls, "wall": wall, "cpu": cpu,
-            "world": act.seconds, "oracle": oracle.seconds,
-            "reached": sum(t.reached for t in res.trials)}
+            "world": act.seconds, "oracle": oracle.seconds, "world_cpu": act.cpu,
+            "oracle_cpu": oracle.cpu, "reached": sum(t.reached for t in res.trials)}
+
+
+def life(steps: int, seed: int) -> None:
+    """A life of ``steps`` actions (no trials, no witness) in ten deciles: CPU ms a step of the
+    world's ``act`` and of the rest (the agent), and the places the agent has made."""
+    from engine.agent import AgentConfig
+    from engine.experiments import run
+    from engine.given import given_agent
+    from engine.repl.session import new_learner
+    from worlds import load_world
+
+    world = load_world(None)
+    world.reset(seed=seed)
+    act = world.act = Timed(world.act)
+    agent = given_agent(None, world, new_learner(world), AgentConfig(seed=seed))
+    agent.start(seed)
+    print(f"\na life of {steps} actions (seed {seed}), the SBL agent; CPU ms a step")
+    print("  decile  steps   world   the rest   places")
+    for d in range(10):
+        c0, w0, n0 = time.process_time(), act.cpu, act.calls
+        run(agent, world, steps=steps // 10)
+        n = max(act.calls - n0, 1)
+        world_ms = 1000 * (act.cpu - w0) / n
+        rest_ms = 1000 * (time.process_time() - c0) / n - world_ms
+        print(f"  {d + 1:6d} {act.calls:6d} {world_ms:7.2f} {rest_ms:10.2f} {len(agent.planner.places):8d}")
 
 
 def main() -> None:
@@ -110,6 +139,9 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--profile", metavar="FILE",
                     help="cProfile the runs to FILE.<given> (read with python -m pstats)")
+    ap.add_argument("--life", type=int, default=0, metavar="STEPS",
+                    help="also a life of STEPS actions in ten deciles: the world's and the "
+                         "agent's CPU ms a step as its places grow (0: not run)")
     args = ap.parse_args()
     print(one_core())
     floor, floor_cpu = world_rate(args.world_cycles, args.repeat, args.seed)
@@ -140,7 +172,12 @@ def main() -> None:
               f"the rest {rest:.1f} s ({100 * rest / r['wall']:.0f} %)")
         print(f"  {rate:.1f} cycles/s: {floor / rate:.2f}x the world's floor "
               f"({floor / no_oracle:.2f}x without the oracle's searches; target <= 1.5x); "
-              f"of CPU time {floor_cpu * r['cpu'] / r['cycles']:.2f}x")
+              f"of CPU time {floor_cpu * r['cpu'] / r['cycles']:.2f}x "
+              f"({floor_cpu * (r['cpu'] - r['oracle_cpu']) / r['cycles']:.2f}x without the oracle; "
+              f"CPU: world act {r['world_cpu']:.1f} s, oracle {r['oracle_cpu']:.1f} s, the rest "
+              f"{r['cpu'] - r['world_cpu'] - r['oracle_cpu']:.1f} s)")
+    if args.life:
+        life(args.life, args.seed)
 
 
 if __name__ == "__main__":
