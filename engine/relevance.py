@@ -23,16 +23,36 @@ if TYPE_CHECKING:  # pragma: no cover
 
 IRRELEVANT, RELEVANT, CONSTANT = "irrelevant", "relevant", "constant"
 #: forced relevance (scenario 4) brings a feature back to an action at most this many times
-#: (None: without limit, the paper's rule). 1 meets E3 (a random sensor, which changes
-#: whenever nothing else does, is no longer forced back without end) but leaves a feature
-#: flagged for good, and the left/right swap of tests/agent/test_evidence_scripted.py then
-#: rejects no rule: not kept (docs/engine.md, M8). The returns are counted in the reasons.
+#: (None: without limit). 1 met E3 but left a feature flagged for good, and the left/right
+#: swap of tests/agent/test_evidence_scripted.py then rejected no rule: not kept
+#: (docs/engine.md, M8). The returns are counted in the reasons.
 FORCED_RETURNS: int | None = None
+#: forced relevance's back-off: a feature brought back to an action k times (k >= 1) and
+#: flagged irrelevant to it again is brought back once more only after it has stayed
+#: flagged for ``FORCED_BACKOFF * 2 ** (k - 1)`` cycles (the learner's steps). A fault (a
+#: camera flip, a swap) is one event and its first returns come soon; a random sensor, which
+#: changes whenever nothing else does, comes back ever more rarely. None: no back-off (the
+#: paper's rule). The count and the step it waits for are kept in the flag's reason
+#: (``... (forced back 2 times, not before step 164)``), so a saved model keeps them.
+FORCED_BACKOFF: int | None = 32
+BACKOFF_GROWTH = 32
+#: forced relevance's forgiveness: a feature brought back to an action whose rules for it
+#: are then right in this many of the action's cycles in a row (some rule of the feature
+#: fired and none failed) has its returns forgiven: counted from 0 again, so a later flag
+#: (a camera flip, a swap) is brought back at once. A random sensor's rules are rarely right
+#: so long. The run is kept in the reason (``... (confirmed in 5 cycles in a row)``).
+#: None: never forgiven.
+FORGIVE_AFTER: int | None = 16
+#: forced relevance's probation: a feature brought back and not forgiven within this many
+#: cycles (the learner's steps) is flagged irrelevant again the next time a rule of it
+#: predicts, and waits out its back-off. None: no probation.
+PROBATION: int | None = 300
 #: flagging a feature irrelevant rejects the action's active rules that read it anywhere (in
 #: a later condition too, where splitting put it), not only those whose first condition is it
 REJECT_READERS = True
 _FORCED = "forced relevance"
-_RETURNS = re.compile(r"\(forced back (\d+) times?\)$")
+_CONFIRMED = re.compile(r" \(confirmed in (\d+) cycles? in a row\)$")
+_RETURNS = re.compile(r"\(forced back (\d+) times?(?:, not before step (\d+))?\)$")
 #: the action column of a constant feature: it is irrelevant to every action
 ANY_ACTION = "*"
 
@@ -141,7 +161,9 @@ def flag_irrelevant(model: Model, feature: str, action: str, step: int, reason: 
         return []
     returns = forced_returns(old)
     if returns:  # the count of returns goes on with the flag (and with a saved model)
-        reason = f"{reason} (forced back {returns} time{'s' * (returns != 1)})"
+        due = ("" if FORCED_BACKOFF is None
+               else f", not before step {step + FORCED_BACKOFF * BACKOFF_GROWTH ** (returns - 1)}")
+        reason = f"{reason} (forced back {returns} time{'s' * (returns != 1)}{due})"
     table.set_flag(feature, action, IRRELEVANT, step, reason)
     events: list[Event] = [RelevanceChanged(step, feature, action, IRRELEVANT, reason)]
     if REJECT_READERS:
@@ -168,6 +190,22 @@ def forced_returns(flag: Flag | None) -> int:
         return int(head) if head.isdigit() else 1
     m = _RETURNS.search(flag.reason)
     return int(m.group(1)) if m else 0
+
+
+def return_due(flag: Flag | None) -> int:
+    """The first step at which forced relevance may bring the flag's feature back (0: at
+    once): the step its reason names (the back-off, ``FORCED_BACKOFF``); a flag saved
+    without one (``(forced back 1 time)``) waits from its own step."""
+    if flag is None or flag.state != IRRELEVANT:
+        return 0
+    m = _RETURNS.search(flag.reason)
+    if m is None:
+        return 0
+    if m.group(2) is not None:
+        return int(m.group(2))
+    if FORCED_BACKOFF is None:
+        return 0
+    return flag.step + FORCED_BACKOFF * BACKOFF_GROWTH ** (int(m.group(1)) - 1)
 
 
 def all_rejected(model: Model, action: str, features: Iterable[str], step: int) -> list[Event]:
@@ -202,6 +240,8 @@ def failure_streaks(
         for feature in right:
             streaks.pop((feature, action), None)
     events: list[Event] = []
+    if FORGIVE_AFTER is not None and table._flags:
+        events += _confirmations(model, action, right, wrong, step)
     for feature in sorted(wrong - right):
         key = (feature, action)
         n = streaks.get(key, 0) + 1
@@ -211,6 +251,47 @@ def failure_streaks(
                 model, feature, action, step,
                 f"rules with feature {feature} failed in {n} consecutive cycles of {action}",
             )
+    return events
+
+
+def _confirmations(
+    model: Model, action: str, right: AbstractSet[str], wrong: AbstractSet[str],
+    step: int,
+) -> list[Event]:
+    """Forgiveness (``FORGIVE_AFTER``): count the cycles in a row in which the rules of a
+    feature brought back by forced relevance were right, in the flag's reason; forgive its
+    returns after ``FORGIVE_AFTER`` of them; flag it irrelevant again when it has not been
+    forgiven ``PROBATION`` cycles after its return."""
+    assert FORGIVE_AFTER is not None
+    flags = model.relevance._flags
+    events: list[Event] = []
+    for feature in right | wrong if wrong else right:
+        key = (feature, action)
+        fl = flags.get(key)
+        if fl is None or fl.state != RELEVANT or not fl.reason.startswith(_FORCED):
+            continue
+        m = _CONFIRMED.search(fl.reason)
+        head = fl.reason[:m.start()] if m else fl.reason
+        n = 0 if feature in wrong else (int(m.group(1)) if m else 0) + 1
+        if n < FORGIVE_AFTER and PROBATION is not None and step - fl.step >= PROBATION:
+            events += flag_irrelevant(
+                model, feature, action, step,
+                f"brought back at step {fl.step}, its rules for {action} were not right in "
+                f"{FORGIVE_AFTER} cycles in a row within {PROBATION} cycles")
+            continue
+        if feature in wrong:
+            if m:  # the run is broken
+                flags[key] = Flag(RELEVANT, fl.step, head)
+            continue
+        if n < FORGIVE_AFTER:
+            flags[key] = Flag(RELEVANT, fl.step,
+                              f"{head} (confirmed in {n} cycle{'s' * (n != 1)} in a row)")
+            continue
+        returns = forced_returns(fl)
+        reason = (f"its rules for {action} were right in {n} cycles in a row after {_FORCED}: "
+                  f"{returns} return{'s' * (returns != 1)} forgiven")
+        flags[key] = Flag(RELEVANT, step, reason)
+        events.append(RelevanceChanged(step, feature, action, RELEVANT, reason))
     return events
 
 
@@ -229,9 +310,12 @@ def forced_relevance(
         return []
     events: list[Event] = []
     for feature in dict.fromkeys(changed):
-        returns = forced_returns(table.flag(feature, action))
+        flag = table.flag(feature, action)
+        returns = forced_returns(flag)
         if FORCED_RETURNS is not None and returns >= FORCED_RETURNS:
             continue  # brought back before and found irrelevant again: it stays so
+        if returns and step < return_due(flag):
+            continue  # brought back before and flagged again: not yet (the back-off)
         reason = (f"{_FORCED} {returns + 1}: only flagged features changed under {action}"
                   if returns else f"{_FORCED}: only flagged features changed under {action}")
         table.set_flag(feature, action, RELEVANT, step, reason)

@@ -42,7 +42,10 @@ def test_scenes_nothing_refers_to_are_dropped_and_purged_records_capped(monkeypa
     assert world.step >= 1500
     _referenced_present(L)
     held = len(model.referenced_scenes() | L.surprise_scenes())
-    assert len(model.scenes) <= 2 * held + 16 + 2  # collected: at most twice what is held
+    # collected: at most twice what it kept at the last collection plus the slack (the scenes
+    # held now may be fewer than then: rules purged since), far below a scene a step
+    assert len(model.scenes) <= model.scenes_due <= 2 * len(model.scenes) + 16
+    assert held <= len(model.scenes) and model.scenes_due < world.step // 4
     for status in M.STATUSES:  # the store's counts of each status, by which a status none has
         assert model.rules(status) == [r for r in model if r.rule.status == status]  # is quick
     purged = [n for n, s in model.lineage.nodes(data="status") if s == "purged"]
