@@ -7,9 +7,10 @@ platform moved at trials 4 and 7 (E6). The claims are the issue's (E5, E6,
 faults); the seeds are chosen: E5 on seeds 2, 6, 7 (55 of seeds 1-60 meet its test with
 the defaults), E6 on the first three of seeds 1-60 that meet its test (1, 2, 4; 35 of the
 60 find the new place sooner after both moves, 90 of the 120 moves), the faults on 1, 3,
-5 (of seeds 1-30, 30 meet the test with the camera flipped and 29 with left and right
+5 (of seeds 1-30, 30 meet the test with the camera flipped and 28 with left and right
 swapped: seed 4's last trial took 8 actions against an oracle of 3 since the agent scaled
-its distances by the world's declared percept ranges, 2b901fa; it had been 30 and 30).
+its distances by the world's declared percept ranges, 2b901fa, and seed 7's 8-10 since
+forced relevance backs off, 8db6758; it had been 30 and 30).
 docs/agent.md gives the figures over all the seeds.
 """
 
