@@ -265,7 +265,8 @@ def _confirmations(
     assert FORGIVE_AFTER is not None
     flags = model.relevance._flags
     events: list[Event] = []
-    for feature in right | wrong if wrong else right:
+    # in name order: a set's order changes from one process to the next (string hashing)
+    for feature in sorted(right | wrong if wrong else right):
         key = (feature, action)
         fl = flags.get(key)
         if fl is None or fl.state != RELEVANT or not fl.reason.startswith(_FORCED):

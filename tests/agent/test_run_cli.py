@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -305,3 +306,19 @@ def test_a_seed_that_is_not_a_whole_number_of_0_or_more_is_refused(command, seed
     assert e.value.code == 2 and "Traceback" not in err
     assert err.splitlines()[-1] == (f"sbl {command}: error: argument --seed: a seed is a whole "
                                     f"number of 0 or more, not '{seed}'")
+
+
+
+def test_a_run_is_the_same_in_processes_with_different_string_hashing(tmp_path):
+    """Determinism: the same seed gives the same event log and model text in any process.
+    Python hashes strings differently per process, so a loop over a set of feature names
+    (forced relevance's forgiveness once did) ordered events differently from run to run."""
+    root = Path(__file__).resolve().parents[2]
+    outs = []
+    for hash_seed in ("1", "2", "3"):
+        out = tmp_path / f"run{hash_seed}"
+        subprocess.run([sys.executable, "-m", "engine", "run", MAZE, "--seed", "3", "--out", str(out),
+                        "-q"], check=True, env=dict(os.environ, PYTHONHASHSEED=hash_seed), cwd=root,
+                       capture_output=True)
+        outs.append(((out / "events.jsonl").read_text(), (out / "model.sbl").read_text()))
+    assert outs[0] == outs[1] == outs[2]
