@@ -29,24 +29,30 @@ IRRELEVANT, RELEVANT, CONSTANT = "irrelevant", "relevant", "constant"
 FORCED_RETURNS: int | None = None
 #: forced relevance's back-off: a feature brought back to an action k times (k >= 1) and
 #: flagged irrelevant to it again is brought back once more only after it has stayed
-#: flagged for ``FORCED_BACKOFF * 2 ** (k - 1)`` cycles (the learner's steps). A fault (a
-#: camera flip, a swap) is one event and its first returns come soon; a random sensor, which
-#: changes whenever nothing else does, comes back ever more rarely. None: no back-off (the
-#: paper's rule). The count and the step it waits for are kept in the flag's reason
-#: (``... (forced back 2 times, not before step 164)``), so a saved model keeps them.
+#: flagged for ``FORCED_BACKOFF * BACKOFF_GROWTH ** (k - 1)`` cycles (the learner's steps:
+#: 32, 1,024, 32,768 ...). A fault (a camera flip, a swap) is one event and its first
+#: returns come soon; a random sensor, which changes whenever nothing else does, comes back
+#: ever more rarely. None: no back-off (the paper's rule). The count and the step it waits
+#: for are kept in the flag's reason (``... (forced back 2 times, not before step 164)``),
+#: so a saved model keeps them. Growths 2, 4 and 8 left random sensors in E3 (docs/notes/
+#: e3-relevance.md).
 FORCED_BACKOFF: int | None = 32
 BACKOFF_GROWTH = 32
 #: forced relevance's forgiveness: a feature brought back to an action whose rules for it
 #: are then right in this many of the action's cycles in a row (some rule of the feature
-#: fired and none failed) has its returns forgiven: counted from 0 again, so a later flag
-#: (a camera flip, a swap) is brought back at once. A random sensor's rules are rarely right
-#: so long. The run is kept in the reason (``... (confirmed in 5 cycles in a row)``).
+#: predicted and none failed) has its returns forgiven: counted from 0 again, so a later
+#: flag (a camera flip, a swap) is brought back at once. A random sensor's rules are rarely
+#: right so long. The run is kept in the reason (``... (confirmed in 5 cycles in a row)``).
 #: None: never forgiven.
 FORGIVE_AFTER: int | None = 16
 #: forced relevance's probation: a feature brought back and not forgiven within this many
-#: cycles (the learner's steps) is flagged irrelevant again the next time a rule of it
-#: predicts, and waits out its back-off. None: no probation.
+#: cycles (the learner's steps) is flagged irrelevant again at the next cycle of the action
+#: (also when no rule of its own predicts: rules of other features may read it), and waits
+#: out its back-off. None: no probation.
 PROBATION: int | None = 300
+#: a return that outlived its probation unforgiven, however the feature is flagged again
+#: after it, waits as if it had been brought back this many times more
+PROBATION_PENALTY = 1
 #: flagging a feature irrelevant rejects the action's active rules that read it anywhere (in
 #: a later condition too, where splitting put it), not only those whose first condition is it
 REJECT_READERS = True
@@ -160,9 +166,14 @@ def flag_irrelevant(model: Model, feature: str, action: str, step: int, reason: 
     if old is not None and old.state == IRRELEVANT:
         return []
     returns = forced_returns(old)
+    # a return that outlived its probation unforgiven waits the back-off's next step at once
+    penalty = (PROBATION_PENALTY if PROBATION is not None and old is not None
+               and old.state == RELEVANT and old.reason.startswith(_FORCED)
+               and step - old.step >= PROBATION else 0)
     if returns:  # the count of returns goes on with the flag (and with a saved model)
         due = ("" if FORCED_BACKOFF is None
-               else f", not before step {step + FORCED_BACKOFF * BACKOFF_GROWTH ** (returns - 1)}")
+               else f", not before step "
+                    f"{step + FORCED_BACKOFF * BACKOFF_GROWTH ** (returns - 1 + penalty)}")
         reason = f"{reason} (forced back {returns} time{'s' * (returns != 1)}{due})"
     table.set_flag(feature, action, IRRELEVANT, step, reason)
     events: list[Event] = [RelevanceChanged(step, feature, action, IRRELEVANT, reason)]
@@ -260,8 +271,9 @@ def _confirmations(
 ) -> list[Event]:
     """Forgiveness (``FORGIVE_AFTER``): count the cycles in a row in which the rules of a
     feature brought back by forced relevance were right, in the flag's reason; forgive its
-    returns after ``FORGIVE_AFTER`` of them; flag it irrelevant again when it has not been
-    forgiven ``PROBATION`` cycles after its return."""
+    returns after ``FORGIVE_AFTER`` of them. Probation (``PROBATION``): flag a feature of
+    the action irrelevant again when it has not been forgiven ``PROBATION`` cycles after its
+    return."""
     assert FORGIVE_AFTER is not None
     flags = model.relevance._flags
     events: list[Event] = []
@@ -293,6 +305,16 @@ def _confirmations(
                   f"{returns} return{'s' * (returns != 1)} forgiven")
         flags[key] = Flag(RELEVANT, step, reason)
         events.append(RelevanceChanged(step, feature, action, RELEVANT, reason))
+    if PROBATION is not None:  # also those no rule of which predicted in this cycle
+        due = [f for (f, a), fl in flags.items()
+               if a == action and fl.state == RELEVANT and fl.reason.startswith(_FORCED)
+               and step - fl.step >= PROBATION]
+        for feature in due:
+            fl = flags[(feature, action)]
+            events += flag_irrelevant(
+                model, feature, action, step,
+                f"brought back at step {fl.step}, its rules for {action} were not right in "
+                f"{FORGIVE_AFTER} cycles in a row within {PROBATION} cycles")
     return events
 
 
