@@ -171,9 +171,7 @@ def flag_irrelevant(model: Model, feature: str, action: str, step: int, reason: 
                and old.state == RELEVANT and old.reason.startswith(_FORCED)
                and step - old.step >= PROBATION else 0)
     if returns:  # the count of returns goes on with the flag (and with a saved model)
-        due = ("" if FORCED_BACKOFF is None
-               else f", not before step "
-                    f"{step + FORCED_BACKOFF * BACKOFF_GROWTH ** (returns - 1 + penalty)}")
+        due = "" if FORCED_BACKOFF is None else f", not before step {step + _backoff(returns + penalty)}"
         reason = f"{reason} (forced back {returns} time{'s' * (returns != 1)}{due})"
     table.set_flag(feature, action, IRRELEVANT, step, reason)
     events: list[Event] = [RelevanceChanged(step, feature, action, IRRELEVANT, reason)]
@@ -203,6 +201,12 @@ def forced_returns(flag: Flag | None) -> int:
     return int(m.group(1)) if m else 0
 
 
+def _backoff(returns: int) -> int:
+    """How long a feature brought back ``returns`` times waits flagged before the next return."""
+    assert FORCED_BACKOFF is not None
+    return FORCED_BACKOFF * BACKOFF_GROWTH ** (returns - 1)
+
+
 def return_due(flag: Flag | None) -> int:
     """The first step at which forced relevance may bring the flag's feature back (0: at
     once): the step its reason names (the back-off, ``FORCED_BACKOFF``); a flag saved
@@ -216,7 +220,7 @@ def return_due(flag: Flag | None) -> int:
         return int(m.group(2))
     if FORCED_BACKOFF is None:
         return 0
-    return flag.step + FORCED_BACKOFF * BACKOFF_GROWTH ** (int(m.group(1)) - 1)
+    return flag.step + _backoff(int(m.group(1)))
 
 
 def all_rejected(model: Model, action: str, features: Iterable[str], step: int) -> list[Event]:
@@ -265,6 +269,12 @@ def failure_streaks(
     return events
 
 
+def _probation_failed(fl: Flag, action: str) -> str:
+    """The reason of a flag put back at the end of a probation not passed (``PROBATION``)."""
+    return (f"brought back at step {fl.step}, its rules for {action} were not right in "
+            f"{FORGIVE_AFTER} cycles in a row within {PROBATION} cycles")
+
+
 def _confirmations(
     model: Model, action: str, right: AbstractSet[str], wrong: AbstractSet[str],
     step: int,
@@ -287,10 +297,7 @@ def _confirmations(
         head = fl.reason[:m.start()] if m else fl.reason
         n = 0 if feature in wrong else (int(m.group(1)) if m else 0) + 1
         if n < FORGIVE_AFTER and PROBATION is not None and step - fl.step >= PROBATION:
-            events += flag_irrelevant(
-                model, feature, action, step,
-                f"brought back at step {fl.step}, its rules for {action} were not right in "
-                f"{FORGIVE_AFTER} cycles in a row within {PROBATION} cycles")
+            events += flag_irrelevant(model, feature, action, step, _probation_failed(fl, action))
             continue
         if feature in wrong:
             if m:  # the run is broken
@@ -311,10 +318,7 @@ def _confirmations(
                and step - fl.step >= PROBATION]
         for feature in due:
             fl = flags[(feature, action)]
-            events += flag_irrelevant(
-                model, feature, action, step,
-                f"brought back at step {fl.step}, its rules for {action} were not right in "
-                f"{FORGIVE_AFTER} cycles in a row within {PROBATION} cycles")
+            events += flag_irrelevant(model, feature, action, step, _probation_failed(fl, action))
     return events
 
 
