@@ -184,6 +184,10 @@ class Agent:
         self.planner.declared = self.body.span
         self.planner.places.optimism = self.config.place_optimism
         self.planner.places.features_key = self._relevance_key  # its relevance mask, kept
+        # a bounded place memory (PlanConfig.place_capacity) keeps the goal's places and
+        # tells the agent which places it forgot
+        self.planner.places.protected = self._protected_places
+        self.planner.places.renumbered.append(self._renumber_places)
         #: M11's oscillation between goals (and plans that undo each other), detected and
         #: logged; the agent's response is the ``patience`` count's exploratory burst
         self.oscillation = OscillationDetector(
@@ -237,10 +241,28 @@ class Agent:
             return math.inf
         return 0.0 if f >= 1 else self.config.plan.step_cost * (1.0 / f - 1.0)
 
-    def _situation(self, scene: Scene) -> object:
-        """What counts as 'the same situation' for exploration: the same known place."""
-        place = self.planner.places.place_of(scene, create=False)
-        return place if place is not None else frozenset(p.name for p in scene.percepts)
+    def _protected_places(self) -> set[int]:
+        """The places a bounded place graph never forgets: where a goal scene was met on the goal."""
+        return set().union(*self.goal_places.values()) if self.goal_places else set()
+
+    def _renumber_places(self, new_of: np.ndarray) -> None:
+        """The place graph forgot places (``new_of``: old place -> new, -1 forgotten): what the
+        agent keeps by place follows, the forgotten ones dropped."""
+        def to(p: object) -> int | None:
+            if not isinstance(p, (int, np.integer)) or not 0 <= p < len(new_of) or new_of[p] < 0:
+                return None
+            return int(new_of[p])
+
+        self.goal_places = {g: {q for p in ps if (q := to(p)) is not None}
+                            for g, ps in self.goal_places.items()}
+        self._searched = {q for p in self._searched if (q := to(p)) is not None}
+        self._alike = {q for p in self._alike if (q := to(p)) is not None}
+        self._visits_on = {q: n for p, n in self._visits_on.items() if (q := to(p)) is not None}
+        self._visits_off = {q: n for p, n in self._visits_off.items() if (q := to(p)) is not None}
+        self._goal_edges = {(q, a): d for (p, a), d in self._goal_edges.items() if (q := to(p)) is not None}
+        if self._last_visit is not None and self._last_visit[0] is not None:
+            self._last_visit = (to(self._last_visit[0]), self._last_visit[1])
+        self.oscillation.reset()
 
     def _declared_span(self, obj: str, attr: str) -> float | None:
         """The span a tolerance scales to: the config's width and height, else the body's."""

@@ -117,6 +117,21 @@ class PlaceGraph:
     _into_unreliability: float | None = None
     _tried: list = field(default_factory=list)
     _acts: set = field(default_factory=set)
+    # ---- a bounded memory (issue 37: a life of any length keeps time per step bounded)
+    #: the most places kept (None: no bound). When a transition would pass it, the places
+    #: visited longest ago are forgotten, ``forget_share`` of the capacity at once (the
+    #: places ``protected()`` names aside), with every edge from or to them, and the places
+    #: after them renumbered in their order; each of ``renumbered`` is then called with the
+    #: array old place -> new place (-1: forgotten), for what others keep by place
+    capacity: int | None = None
+    forget_share: float = 0.25
+    protected: Callable[[], Iterable[int]] = lambda: ()
+    renumbered: list = field(default_factory=list)
+    #: the transition count at each place's latest visit (founded, left or entered)
+    _last: list = field(default_factory=list)
+    _clock: int = 0
+    #: how many places were forgotten so far
+    forgotten: int = 0
 
     def __len__(self) -> int:
         return self._present.shape[0]
@@ -329,14 +344,73 @@ class PlaceGraph:
         else:
             self._scaled = None
         self.visits.append(0)
+        self._last.append(self._clock)
         return len(self) - 1
 
     def add(self, before: Scene, action: str, after: Scene) -> tuple[int, int]:
-        """Learn one transition: the places of both scenes and the edge between them."""
+        """Learn one transition: the places of both scenes and the edge between them (the
+        places visited longest ago forgotten first if two new ones would pass ``capacity``)."""
+        self._clock += 1
+        if self.capacity is not None and len(self) + 2 > self.capacity:
+            self.forget()
         p = self.place_of(before)
         q = self.place_of(after)
         assert p is not None and q is not None
         return self.link(p, action, q, idle=after == before)
+
+    def forget(self) -> np.ndarray:
+        """Forget the ``forget_share`` of ``capacity`` places visited longest ago (ties: the
+        older place first), not those ``protected()`` names, with their edges; the rest keep
+        their order. Returns the array old place -> new place (-1: forgotten), which each
+        callback of ``renumbered`` is given too."""
+        n = len(self)
+        k = max(1, int((self.capacity or n) * self.forget_share))
+        keep = set(self.protected())
+        order = sorted((p for p in range(n) if p not in keep), key=lambda p: (self._last[p], p))
+        gone = np.zeros(n, dtype=bool)
+        gone[order[:k]] = True
+        kept = np.flatnonzero(~gone)
+        new_of = np.full(n, -1, dtype=np.int64)
+        new_of[kept] = np.arange(len(kept))
+        m = len(self.objects)
+        self._present = self._present.reshape(n, m)[kept]
+        self._vals = self._vals.reshape(n, m, len(ATTRS))[kept]
+        if self._scaled is not None and self._scaled.shape[0] == n:
+            self._scaled = self._scaled[kept]
+        else:
+            self._scaled = None
+        self.visits = [self.visits[p] for p in kept]
+        self._last = [self._last[p] for p in kept]
+
+        def to(q: int) -> int | None:
+            return GOAL if q == GOAL else (None if gone[q] else int(new_of[q]))
+
+        edges, recent, idle = {}, {}, {}
+        for (p, a), out in self.edges.items():  # in their order
+            if gone[p]:
+                continue
+            key = (int(new_of[p]), a)
+            seen = self._recent.get((p, a))
+            if seen is None:  # an edge set without its outcomes' history
+                c = Counter({to(q): n for q, n in out.items() if to(q) is not None})
+                if c:
+                    edges[key] = c
+                continue
+            pairs = [(to(q), i) for q, i in zip(seen, self._idle[(p, a)]) if to(q) is not None]
+            if pairs:
+                recent[key] = deque((q for q, _ in pairs), maxlen=self.memory)
+                idle[key] = deque((i for _, i in pairs), maxlen=self.memory)
+                edges[key] = Counter(recent[key])
+        self.edges, self._recent, self._idle = edges, recent, idle
+        self.goal_edges = {(int(new_of[p]), a): v for (p, a), v in self.goal_edges.items() if not gone[p]}
+        self._steps.clear()
+        self._dists.clear()
+        self._into_unreliability = None  # the reversed edges rebuilt from ``edges``
+        self._version += 1
+        self.forgotten += int(gone.sum())
+        for callback in self.renumbered:
+            callback(new_of)
+        return new_of
 
     def link(self, p: int, action: str, q: int, idle: bool = False) -> tuple[int, int]:
         """Record that ``action`` led from place ``p`` to place ``q`` (the latest outcomes are kept);
@@ -349,6 +423,7 @@ class PlaceGraph:
         new = self.edges[(p, action)] = Counter(seen)
         self._relink((p, action), old, new)
         self.visits[q] += 1
+        self._last[p] = self._last[q] = self._clock
         self._version += 1
         return p, q
 

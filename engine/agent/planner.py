@@ -77,6 +77,8 @@ class PlanConfig:
     to, the goal view; ``margin`` how much closer a plan must bring the goal to
     be worth taking; ``chains`` caps the regression chains kept per plan.
     ``place_*`` and ``use_places`` set the place layer (engine/agent/places.py);
+    ``place_capacity`` bounds its memory (None: no bound), the places visited longest
+    ago forgotten first;
     ``width`` and ``height``, when set, are the spans of ``x`` and ``y`` in the goal and
     place distances; None (the default): the spans the world declares (its percept
     ranges or its image, engine/agent/body.py), else those seen so far.
@@ -93,6 +95,7 @@ class PlanConfig:
     place_reach: float = 1.0
     use_places: bool = True
     place_values: str = "likely"
+    place_capacity: int | None = 2000
     width: float | None = None
     height: float | None = None
     regress_depth: int = 3
@@ -339,7 +342,8 @@ class Planner:
         self._fallback: dict[tuple, float | None] = {}
         self._fallback_version = -1
         self.places = PlaceGraph(radius=self.config.place_radius, features=self.features,
-                                 values=self.config.place_values, declared=self._declared)
+                                 values=self.config.place_values, declared=self._declared,
+                                 capacity=self.config.place_capacity)
         #: the spans the world declares, ``(obj, attr) -> span | None`` (the agent sets its body's)
         self.declared: Callable[[str, str], float | None] = lambda obj, attr: None
 

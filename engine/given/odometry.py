@@ -63,6 +63,9 @@ class OdometryAgent(Agent):
         super().__init__(world, learner, config, log, witness)
         #: the whole world: this agent is given more than a body
         self.world = world
+        # its view map keeps poses by place, so its places are never forgotten; its map is
+        # bounded by the pose window instead (engine/given/slam.py)
+        self.planner.places.capacity = None
         self.homing_config = config.homing
         self.goals.forget_moved = self.homing_config.forget_moved
         self._motions: Callable[[], Any] = lambda: getattr(world, "motions", None)
