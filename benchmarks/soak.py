@@ -8,8 +8,9 @@ step grew without bound (every trial's end re-solved the whole life's pose graph
 Each soak runs the agent for N steps in ten deciles; every ``--fault-every`` steps a
 fault drawn from the world's list (seeded) is applied. After each decile it prints the
 process's resident memory, the saved model's size, the scenes and purged records the
-model holds, its live rules and the decile's ms/step (CPU time of this process, so that
-other processes on the machine do not count; the wall clock's beside it). The verdict compares deciles 3-10
+model holds, its live rules, the agent's places and the decile's ms/step (CPU time of this
+process, so that other processes on the machine do not count; split into the world's
+``act`` and the agent's rest, and the wall clock's beside it). The verdict compares deciles 3-10
 with the second (the first holds the warm-up): each within ``--bound`` (1.2x).
 
     python benchmarks/soak.py [--scripted-steps 1000000] [--arena-steps 20000]
@@ -53,6 +54,26 @@ def rss_mb() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+class Timed:
+    """The CPU time spent in a callable (the world's ``act``)."""
+
+    def __init__(self, fn):
+        self.fn, self.cpu = fn, 0.0
+
+    def __call__(self, *a, **kw):
+        c0 = time.process_time()
+        try:
+            return self.fn(*a, **kw)
+        finally:
+            self.cpu += time.process_time() - c0
+
+
+def timed_world(world):
+    """The world with its ``act`` timed (before an agent takes hold of it)."""
+    world.act = Timed(world.act)
+    return world
+
+
 def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], seed: int,
          label: str) -> list[dict[str, float]]:
     from engine.experiments import run
@@ -66,10 +87,13 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
     agent.start(seed)
     done = 0
     print(f"\n{label}: {steps} steps, a fault every {fault_every}")
-    print(f"{'decile':>6} {'steps':>9} {'ms/step':>8} {'wall ms':>8} {'RSS MB':>7} {'model KB':>9} "
-          f"{'scenes':>7} {'purged':>7} {'rules':>6} {'trials':>7}", flush=True)
+    print(f"{'decile':>6} {'steps':>9} {'ms/step':>8} {'world':>6} {'agent':>6} {'wall ms':>8} "
+          f"{'RSS MB':>7} {'model KB':>9} {'scenes':>7} {'purged':>7} {'rules':>6} {'places':>6} "
+          f"{'trials':>7}", flush=True)
+    act = world.act if isinstance(world.act, Timed) else None
     for d in range(10):
         t0, c0 = time.perf_counter(), time.process_time()
+        w0 = act.cpu if act is not None else 0.0
         end = done + decile
         while done < end:
             chunk = min(end, (done // fault_every + 1) * fault_every) - done
@@ -87,16 +111,20 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
                 except EventError:
                     refused.add(text)
         ms = 1000 * (time.process_time() - c0) / decile
+        world_ms = 1000 * (act.cpu - w0) / decile if act is not None else float("nan")
         wall = 1000 * (time.perf_counter() - t0) / decile
         model = agent.learner.model
         text = agent.learner.dumps()
         purged = sum(1 for _, s in model.lineage.nodes(data="status") if s == "purged")
-        row = {"decile": d + 1, "steps": done, "ms": ms, "wall": wall, "rss": rss_mb(),
-               "model": len(text.encode()) / 1024, "scenes": len(model.scenes),
-               "purged": purged, "rules": len(model), "trials": len(agent.trials)}
+        places = len(agent.planner.places)
+        row = {"decile": d + 1, "steps": done, "ms": ms, "world": world_ms, "agent": ms - world_ms,
+               "wall": wall, "rss": rss_mb(), "model": len(text.encode()) / 1024,
+               "scenes": len(model.scenes), "purged": purged, "rules": len(model),
+               "places": places, "trials": len(agent.trials)}
         rows.append(row)
-        print(f"{d + 1:>6} {done:>9} {ms:>8.3f} {wall:>8.3f} {row['rss']:>7.1f} {row['model']:>9.1f} "
-              f"{row['scenes']:>7} {purged:>7} {row['rules']:>6} {row['trials']:>7}", flush=True)
+        print(f"{d + 1:>6} {done:>9} {ms:>8.3f} {world_ms:>6.2f} {ms - world_ms:>6.2f} {wall:>8.3f} "
+              f"{row['rss']:>7.1f} {row['model']:>9.1f} {row['scenes']:>7} {purged:>7} "
+              f"{row['rules']:>6} {places:>6} {row['trials']:>7}", flush=True)
     if refused:
         print(f"  faults this world refused: {', '.join(sorted(refused))}")
     return rows
@@ -105,7 +133,10 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
 def verdict(rows: list[dict[str, float]], bound: float) -> bool:
     ok = True
     base = rows[1]
-    for key, what in (("ms", "ms/step"), ("rss", "RSS"), ("model", "model size")):
+    for key, what in (("ms", "ms/step"), ("agent", "the agent's ms/step (the world's act aside)"),
+                      ("rss", "RSS"), ("model", "model size")):
+        if any(r[key] != r[key] for r in rows):  # not measured (NaN)
+            continue
         worst = max(r[key] for r in rows[2:])
         ratio = worst / base[key] if base[key] else float("inf")
         good = ratio <= bound
@@ -137,7 +168,7 @@ def main() -> None:
 
     results = {}
     if args.scripted_steps >= 10:
-        world = load_world(str(CORRIDOR))
+        world = timed_world(load_world(str(CORRIDOR)))
         world.reset(seed=args.seed)
         agent = Agent(world, new_learner(world), AgentConfig(seed=args.seed))
         results["corridor (scripted)"] = soak(world, agent, args.scripted_steps, args.fault_every,
@@ -145,7 +176,7 @@ def main() -> None:
     if args.arena_steps >= 10:
         for g in args.given.split(","):
             given = None if g == "none" else g
-            world = load_world(None)
+            world = timed_world(load_world(None))
             world.reset(seed=args.seed)
             agent = given_agent(given, world, new_learner(world), AgentConfig(seed=args.seed),
                                 homing=HomingConfig() if given else None)

@@ -12,9 +12,11 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+import pytest
 
 from engine.agent import Agent, AgentConfig, PlanConfig
 from engine.agent.places import PlaceGraph
+from engine.experiments import run
 from sbl_lang.terms import Percept, Scene
 from worlds import load_world
 
@@ -108,3 +110,22 @@ def test_a_bounded_run_is_the_same_run_again():
         return [r.actions for r in rows], str(sorted(agent.planner.places.edges.items()))
 
     assert run() == run()
+
+
+@pytest.mark.slow
+def test_an_arena_life_keeps_its_place_memory_bounded():
+    """In the arena nearly every action founds a place; with a capacity the graph, its
+    edges and what the agent keeps by place stay within it over a life many times longer
+    (benchmarks/soak.py measures the time per step this bounds)."""
+    world = load_world(None)
+    agent = Agent(world, config=AgentConfig(seed=2, plan=PlanConfig(place_capacity=120)))
+    agent.start()
+    pg = agent.planner.places
+    sizes = []
+    for _ in range(6):
+        run(agent, world, steps=250)
+        sizes.append((len(pg), len(pg.edges), len(agent._visits_off) + len(agent._searched)))
+    assert pg.forgotten > 500, sizes
+    actions = len(world.actions)
+    for places, edges, held in sizes[1:]:
+        assert places <= 120 and edges <= places * actions and held <= 2 * places, sizes
