@@ -15,6 +15,7 @@ with the second (the first holds the warm-up): each within ``--bound`` (1.2x).
 
     python benchmarks/soak.py [--scripted-steps 1000000] [--arena-steps 20000]
                               [--given none,odometry] [--fault-every 1000] [--seed 1]
+                              [--slam-window POSES]
 
 ``--scripted-steps 0`` or ``--arena-steps 0`` skips that soak.
 """
@@ -156,13 +157,19 @@ def main() -> None:
     ap.add_argument("--fault-every", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--bound", type=float, default=1.2)
+    ap.add_argument("--slam-window", type=int, default=None, metavar="POSES",
+                    help="--given odometry: the poses its map solves (default: its own, 6,000); a "
+                         "smaller window shows the bound in a shorter soak")
     args = ap.parse_args()
     if min(args.scripted_steps, args.arena_steps) < 0 or args.fault_every < 1:
         ap.error("step counts must be >= 0 and --fault-every >= 1")
+    if args.slam_window is not None and args.slam_window < 1:
+        ap.error(f"--slam-window must be at least 1, not {args.slam_window}")
 
     from engine.agent import Agent, AgentConfig
     from engine.given import given_agent
     from engine.given.homing import HomingConfig
+    from engine.given.slam import SlamConfig
     from engine.repl.session import new_learner
     from worlds import load_world
 
@@ -178,9 +185,15 @@ def main() -> None:
             given = None if g == "none" else g
             world = timed_world(load_world(None))
             world.reset(seed=args.seed)
+            homing = None
+            if given:
+                homing = (HomingConfig() if args.slam_window is None
+                          else HomingConfig(metric=SlamConfig(window=args.slam_window)))
             agent = given_agent(given, world, new_learner(world), AgentConfig(seed=args.seed),
-                                homing=HomingConfig() if given else None)
+                                homing=homing)
             label = f"arena, {'the SBL agent' if given is None else '--given ' + given}"
+            if given and args.slam_window is not None:
+                label += f" (a window of {args.slam_window} poses)"
             results[label] = soak(world, agent, args.arena_steps, args.fault_every,
                                   ARENA_FAULTS, args.seed, label)
     print()
