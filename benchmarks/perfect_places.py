@@ -69,6 +69,7 @@ class PosePlaces(PlaceGraph):
                 return None
             self.index[key] = len(self.visits)
             self.visits.append(0)
+            self._last.append(self._clock)
         return self.index[key]
 
     def place_of(self, scene, create: bool = True) -> int | None:
@@ -78,6 +79,7 @@ class PosePlaces(PlaceGraph):
         return []  # goals given as scenes are not part of this diagnostic
 
     def add(self, before, action, after) -> tuple[int, int]:
+        self._clock += 1  # no capacity: every cell is kept
         p = self._id(self.before if self.before is not None else self.key(), True)
         q = self._id(self.key(), True)
         return self.link(p, action, q)

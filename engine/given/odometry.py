@@ -16,6 +16,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+import numpy as np
+
 from sbl_lang.terms import Scene
 
 from ..agent.body import Witness
@@ -63,9 +65,8 @@ class OdometryAgent(Agent):
         super().__init__(world, learner, config, log, witness)
         #: the whole world: this agent is given more than a body
         self.world = world
-        # its view map keeps poses by place, so its places are never forgotten; its map is
-        # bounded by the pose window instead (engine/given/slam.py)
-        self.planner.places.capacity = None
+        # its view map keeps poses by place: it follows a bounded place graph's forgetting
+        self.planner.places.renumbered.append(self._renumber_views)
         self.homing_config = config.homing
         self.goals.forget_moved = self.homing_config.forget_moved
         self._motions: Callable[[], Any] = lambda: getattr(world, "motions", None)
@@ -81,6 +82,15 @@ class OdometryAgent(Agent):
         lens = getattr(world, "lens", None)
         if self.homing is not None and lens is not None:
             self.homing.see_with(Lens(*lens))
+
+    def _renumber_views(self, new_of: np.ndarray) -> None:
+        """The place graph forgot places (``new_of``: old place -> new, -1 forgotten): the view
+        map's poses of a forgotten place go with it, the rest are renumbered."""
+        if self.homing is None:
+            return
+        vm = self.homing.view_map
+        vm.records = {int(new_of[p]): rows for p, rows in vm.records.items()
+                      if 0 <= p < len(new_of) and new_of[p] >= 0}
 
     # ---- the hooks
     def _trial_begun(self) -> None:
