@@ -163,6 +163,23 @@ class EventLog:
             self._f = None
 
 
+class TrialRows(EventLog):
+    """trials.csv, a row per trial as it ends, streamed to a temporary file beside the target
+    like the event log (a long run keeps only its latest trials in memory: ``KEPT_TRIALS``)."""
+
+    def __init__(self, path: Path | None) -> None:
+        super().__init__(path)
+        if self._f is not None:
+            self._f.write(",".join(TRIAL_FIELDS) + "\n")
+
+    def __call__(self, record: TrialRecord) -> None:  # type: ignore[override]
+        self.count += 1
+        if self._f is not None:
+            buf = io.StringIO()
+            csv.writer(buf, lineterminator="\n").writerow(_trial_row(record))
+            self._f.write(buf.getvalue())
+
+
 class Staging:
     """A run's output set, written into a hidden folder inside the output folder and put in
     place all at once by :meth:`commit` (the manifest last)."""
@@ -301,13 +318,23 @@ def read_manifest(out: str | Path) -> dict[str, Any] | None:
 TRIAL_FIELDS = ("trial", "start", "platform", "actions", "oracle", "reached")
 
 
+#: a run keeps at least its latest this many trial records in memory (``agent.trials``, the
+#: run's result and its ``actions.png``) and at most twice as many; trials.csv has every trial
+#: and the summary counts every trial (issue 37: a run of any length keeps memory bounded)
+KEPT_TRIALS = 10_000
+
+
+def _trial_row(t: TrialRecord) -> list:
+    return [t.trial, t.start, t.platform, t.actions, "" if t.oracle is None else t.oracle,
+            "yes" if t.reached else "no"]
+
+
 def trials_csv(trials: list[TrialRecord]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(TRIAL_FIELDS)
     for t in trials:
-        w.writerow([t.trial, t.start, t.platform, t.actions, "" if t.oracle is None else t.oracle,
-                    "yes" if t.reached else "no"])
+        w.writerow(_trial_row(t))
     return buf.getvalue()
 
 
@@ -407,10 +434,16 @@ def _run(
     interrupted = False
     try:
         staging = Staging(out) if out is not None else None
+        rows = TrialRows(out / "trials.csv") if out is not None else None
     except OSError as e:
         raise OutputError(f"{out}: cannot write there ({e.strerror or e})") from None
 
     def trial_done(rec: TrialRecord) -> None:
+        agent.trials.append(rec)
+        if rows is not None:
+            rows(rec)
+        if len(agent.trials) >= 2 * KEPT_TRIALS:
+            agent.drop_trials(KEPT_TRIALS)
         if staging is not None and overhead:
             name = f"trial_{rec.trial:02d}.png"
             data = png_bytes(world.render("overhead"))
@@ -428,9 +461,7 @@ def _run(
             for i in range(trials):
                 if i > 0:
                     agent.next_trial()
-                rec = agent.run_trial(progress)
-                agent.trials.append(rec)
-                trial_done(rec)
+                trial_done(agent.run_trial(progress))
         else:
             assert steps is not None
             if agent.scene is None:
@@ -438,7 +469,6 @@ def _run(
             end = world.step + steps
             while steps and world.step < end:
                 rec = agent.run_trial(progress, limit=end - world.step)
-                agent.trials.append(rec)
                 trial_done(rec)
                 if world.step >= end or not rec.reached:
                     break
@@ -447,7 +477,7 @@ def _run(
         interrupted = True
     finally:  # what was learned is written, even when the run ends in an error
         result = RunResult(agent.trials, agent.summary(), [], interrupted)
-        failed += _write_outputs(agent, staging, save, log, result, outputs)
+        failed += _write_outputs(agent, staging, save, log, result, outputs, rows)
     if failed:  # every other file is written; the ones that failed left no temporary file
         raise OutputError("; ".join(failed) + "; the run's other files are written")
     return result
@@ -455,7 +485,8 @@ def _run(
 
 def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
                    log: EventLog | None, result: RunResult,
-                   outputs: Mapping[str, Callable[[RunResult], Writer | None]]) -> list[str]:
+                   outputs: Mapping[str, Callable[[RunResult], Writer | None]],
+                   rows: TrialRows | None = None) -> list[str]:
     """Write the model (to ``save`` too), the event log, trials.csv and ``outputs``, each on
     its own: one that cannot be written does not keep the others from being written. Then
     the staged set is put in place, its manifest last (:meth:`Staging.commit`). The written
@@ -474,6 +505,8 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
     if staging is None:
         if log is not None:
             log.close()
+        if rows is not None:
+            rows.discard()
         return failed
 
     unstaged = len(failed)  # the failures so far are --save's, not the folder's
@@ -490,7 +523,10 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
             staged(log.path.name, lambda p: log.close(to=p))
         else:
             log.close()
-    staged("trials.csv", lambda p: write_atomic(p, trials_csv(agent.trials)))
+    if rows is not None:  # every trial, streamed as each ended
+        staged("trials.csv", lambda p: rows.close(to=p))
+    else:
+        staged("trials.csv", lambda p: write_atomic(p, trials_csv(agent.trials)))
     for name, make in outputs.items():
         try:
             write = make(result)

@@ -197,6 +197,10 @@ class Agent:
         self._log = log or (lambda record: None)
         self.scene: Scene | None = None
         self.trials: list[TrialRecord] = []
+        #: trial records dropped from ``trials`` (a long run's memory, :meth:`drop_trials`),
+        #: and how many of them reached the goal: the summary still counts them
+        self.trials_dropped = 0
+        self.trials_dropped_reached = 0
         self.surprises = 0
         self.actions_taken = 0
         self._tracking_steps = 0
@@ -634,6 +638,15 @@ class Agent:
         self.emit({"kind": "trial-end", "actions": seek_actions, "oracle": oracle, "reached": reached})
         return record
 
+    def drop_trials(self, keep: int) -> None:
+        """Keep only the latest ``keep`` trial records (engine/experiments.py bounds a long
+        run's memory so; its trials.csv has them all); :meth:`summary` still counts them."""
+        gone = len(self.trials) - max(keep, 0)
+        if gone > 0:
+            self.trials_dropped += gone
+            self.trials_dropped_reached += sum(1 for t in self.trials[:gone] if t.reached)
+            del self.trials[:gone]
+
     # ---- summary
     def summary(self) -> dict[str, Any]:
         model = self.learner.model
@@ -648,6 +661,6 @@ class Agent:
             "abstract rules": sum(1 for r in rules if r.status == "abstract"),
             "relevance flags": len(flags),
             "goal scenes": len(self.goals.goals),
-            "trials": len(self.trials),
-            "trials reached": sum(1 for t in self.trials if t.reached),
+            "trials": self.trials_dropped + len(self.trials),
+            "trials reached": self.trials_dropped_reached + sum(1 for t in self.trials if t.reached),
         }

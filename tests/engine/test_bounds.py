@@ -91,3 +91,26 @@ def test_a_long_corridor_life_stays_bounded():
         scenes.append(len(agent.learner.model.scenes))
     assert sizes[3] <= 1.2 * sizes[1] + 20_000, sizes
     assert scenes[3] <= 2 * scenes[1] + M.SCENE_SLACK, scenes
+
+
+def test_a_long_run_keeps_its_latest_trials_in_memory_and_every_trial_in_trials_csv(tmp_path, monkeypatch):
+    """A run keeps between KEPT_TRIALS and twice as many trial records; trials.csv, streamed
+    as each trial ends, and the summary have every trial, as a run that keeps them all."""
+    import engine.experiments as X
+
+    def life(out, kept):
+        monkeypatch.setattr(X, "KEPT_TRIALS", kept)
+        world = load_world(CORRIDOR)
+        world.reset(seed=2)
+        agent = Agent(world, config=AgentConfig(seed=2))
+        res = run(agent, world, steps=600, out=X.prepare_output(out))
+        return agent, res, (out / "trials.csv").read_text()
+
+    agent, res, text = life(tmp_path / "kept", 4)
+    whole, res_all, text_all = life(tmp_path / "all", 10**9)
+    n = len(whole.trials)
+    assert n > 20 and 4 <= len(agent.trials) < 8 and agent.trials == whole.trials[-len(agent.trials):]
+    assert text == text_all == X.trials_csv(whole.trials)
+    assert res.summary["trials"] == res_all.summary["trials"] == n
+    assert res.summary["trials reached"] == sum(t.reached for t in whole.trials)
+    assert not [p for p in (tmp_path / "kept").iterdir() if p.name.startswith(".")]  # no temporary left
