@@ -121,7 +121,7 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
         row = {"decile": d + 1, "steps": done, "ms": ms, "world": world_ms, "agent": ms - world_ms,
                "wall": wall, "rss": rss_mb(), "model": len(text.encode()) / 1024,
                "scenes": len(model.scenes), "purged": purged, "rules": len(model),
-               "places": places, "trials": len(agent.trials)}
+               "places": places, "trials": getattr(agent, "trials_dropped", 0) + len(agent.trials)}
         rows.append(row)
         print(f"{d + 1:>6} {done:>9} {ms:>8.3f} {world_ms:>6.2f} {ms - world_ms:>6.2f} {wall:>8.3f} "
               f"{row['rss']:>7.1f} {row['model']:>9.1f} {row['scenes']:>7} {purged:>7} "
