@@ -72,7 +72,7 @@ FULL = {"e1": ("1-10", True), "e2": ("1-10", False), "e3": ("1-3", False),
         "e5": ("1-10", True), "e6": ("1-10", True), "e4": ("1-5", True)}
 #: the claims docs/experiments.md reports as holding (the others it reports as they differ)
 HOLDS: dict[str, tuple[str, ...]] = {
-    "e2": ("1 constant sensor against 0", "3 constant sensors against 0"),
+    "e2": ("1 constant sensor against 0", "2 constant sensors against 0", "3 constant sensors against 0"),
     "e3": ("1 random sensor: early explosion", "2 random sensors: early explosion",
            "3 random sensors: early explosion"),
     "e5": ("direct after about four trials", "actions per trial fall"),
