@@ -77,8 +77,9 @@ class PlanConfig:
     to, the goal view; ``margin`` how much closer a plan must bring the goal to
     be worth taking; ``chains`` caps the regression chains kept per plan.
     ``place_*`` and ``use_places`` set the place layer (engine/agent/places.py);
-    ``place_capacity`` bounds its memory (None: no bound), the places visited longest
-    ago forgotten first;
+    ``place_capacity`` bounds its memory (None: no bound; at least 4), the places visited
+    longest ago forgotten first (never a goal's place, so a life with more goal places
+    than that grows past it);
     ``width`` and ``height``, when set, are the spans of ``x`` and ``y`` in the goal and
     place distances; None (the default): the spans the world declares (its percept
     ranges or its image, engine/agent/body.py), else those seen so far.
@@ -100,6 +101,11 @@ class PlanConfig:
     height: float | None = None
     regress_depth: int = 3
     chains: int = 24
+
+    def __post_init__(self) -> None:
+        c = self.place_capacity
+        if c is not None and (isinstance(c, bool) or not isinstance(c, int) or c < 4):
+            raise ValueError(f"place_capacity must be None or a whole number of at least 4, not {c!r}")
 
 
 @dataclass(frozen=True)

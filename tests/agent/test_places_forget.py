@@ -129,3 +129,18 @@ def test_an_arena_life_keeps_its_place_memory_bounded():
     actions = len(world.actions)
     for places, edges, held in sizes[1:]:
         assert places <= 120 and edges <= places * actions and held <= 2 * places, sizes
+
+
+@pytest.mark.parametrize("bad", [0, 3, -1, 2.5, True, "100"])
+def test_a_place_capacity_that_cannot_hold_a_transition_is_refused(bad):
+    with pytest.raises(ValueError, match="place_capacity"):
+        PlanConfig(place_capacity=bad)
+    assert PlanConfig(place_capacity=None).place_capacity is None
+
+
+def test_goal_places_are_kept_even_past_the_capacity():
+    pg = PlaceGraph(radius=0.01, capacity=4)
+    pg.protected = lambda: range(len(pg))  # every place a goal's
+    for i in range(6):
+        pg.add(scene(i), "go", scene(i + 1))
+    assert len(pg) == 7 and pg.forgotten == 0
