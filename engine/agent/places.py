@@ -82,9 +82,9 @@ class PlaceGraph:
     #: optimism under uncertainty (0: off): an action never taken from a place is assumed
     #: to lead to a place this many actions from the goal
     optimism: float = 0.0
+    #: for each edge, its latest outcomes: (the place it led to, whether it left the scene
+    #: unchanged), the last ``memory`` of them
     _recent: dict = field(default_factory=dict)
-    #: for each edge, whether each of its latest outcomes left the scene unchanged
-    _idle: dict = field(default_factory=dict)
     #: the edges that brought the goal signal, ``(place, action) -> share of their latest
     #: outcomes that did``; they lead to the virtual place GOAL when it is among the targets
     #: (the agent sets them where a goal place is a look-alike of places without the goal)
@@ -385,7 +385,7 @@ class PlaceGraph:
         def to(q: int) -> int | None:
             return GOAL if q == GOAL else (None if gone[q] else int(new_of[q]))
 
-        edges, recent, idle = {}, {}, {}
+        edges, recent = {}, {}
         for (p, a), out in self.edges.items():  # in their order
             if gone[p]:
                 continue
@@ -396,12 +396,11 @@ class PlaceGraph:
                 if c:
                     edges[key] = c
                 continue
-            pairs = [(to(q), i) for q, i in zip(seen, self._idle[(p, a)]) if to(q) is not None]
-            if pairs:
-                recent[key] = deque((q for q, _ in pairs), maxlen=self.memory)
-                idle[key] = deque((i for _, i in pairs), maxlen=self.memory)
-                edges[key] = Counter(recent[key])
-        self.edges, self._recent, self._idle = edges, recent, idle
+            kept = deque(((q2, i) for q, i in seen if (q2 := to(q)) is not None), maxlen=self.memory)
+            if kept:
+                recent[key] = kept
+                edges[key] = Counter(q for q, _ in kept)
+        self.edges, self._recent = edges, recent
         self.goal_edges = {(int(new_of[p]), a): v for (p, a), v in self.goal_edges.items() if not gone[p]}
         self._steps.clear()
         self._dists.clear()
@@ -416,11 +415,9 @@ class PlaceGraph:
         """Record that ``action`` led from place ``p`` to place ``q`` (the latest outcomes are kept);
         ``idle``: it left the scene exactly as it was."""
         seen = self._recent.setdefault((p, action), deque(maxlen=self.memory))
-        seen.append(q)
-        still = self._idle.setdefault((p, action), deque(maxlen=self.memory))
-        still.append(bool(idle))
+        seen.append((q, bool(idle)))
         old = self.edges.get((p, action))
-        new = self.edges[(p, action)] = Counter(seen)
+        new = self.edges[(p, action)] = Counter(q2 for q2, _ in seen)
         self._relink((p, action), old, new)
         self.visits[q] += 1
         self._last[p] = self._last[q] = self._clock
@@ -473,8 +470,8 @@ class PlaceGraph:
 
     def idle(self, p: int, action: str) -> bool:
         """Whether every remembered outcome of ``action`` from place ``p`` left the scene unchanged."""
-        still = self._idle.get((p, action))
-        return bool(still) and all(still)
+        seen = self._recent.get((p, action))
+        return bool(seen) and all(i for _, i in seen)
 
     def near(self, scene: Scene, radius: float) -> list[int]:
         """The places whose first scene is within ``radius`` of a scene, nearest first."""

@@ -64,7 +64,7 @@ def test_forgetting_drops_the_least_recently_visited_and_renumbers_the_rest_in_o
     assert pg.edges == want
     assert list(pg.edges) == list(want)  # the edges' order kept
     for key, recent in pg._recent.items():
-        assert Counter(recent) == pg.edges[key] and len(pg._idle[key]) == len(recent)
+        assert Counter(q for q, _ in recent) == pg.edges[key]
 
 
 def test_a_bounded_graph_stays_bounded_and_its_kept_values_match_a_recomputation():
