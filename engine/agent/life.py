@@ -213,8 +213,7 @@ class Agent:
         self._searched: set[int] = set()
         #: visits of each place with and without the goal signal, while the goal was not
         #: concluded moved: how often a goal scene's view comes without the goal (a look-alike)
-        self._visits_on: dict[int, int] = {}
-        self._visits_off: dict[int, int] = {}
+        self._visits: dict[int, list[int]] = {}  # place -> [with the signal, without]
         self._last_visit: tuple[int | None, bool] | None = None
         #: (place, action) -> whether each of its latest outcomes brought the goal signal, for
         #: the edges that ever did (taken off the goal); engine/agent/places.py goal_edges
@@ -261,8 +260,7 @@ class Agent:
                             for g, ps in self.goal_places.items()}
         self._searched = {q for p in self._searched if (q := to(p)) is not None}
         self._alike = {q for p in self._alike if (q := to(p)) is not None}
-        self._visits_on = {q: n for p, n in self._visits_on.items() if (q := to(p)) is not None}
-        self._visits_off = {q: n for p, n in self._visits_off.items() if (q := to(p)) is not None}
+        self._visits = {q: n for p, n in self._visits.items() if (q := to(p)) is not None}
         self._goal_edges = {(q, a): d for (p, a), d in self._goal_edges.items() if (q := to(p)) is not None}
         if self._last_visit is not None and self._last_visit[0] is not None:
             self._last_visit = (to(self._last_visit[0]), self._last_visit[1])
@@ -488,8 +486,7 @@ class Agent:
             # what brought the goal, and where views of it came without it, held for the old goal
             self._goal_edges.clear()
             self._alike.clear()
-            self._visits_on.clear()
-            self._visits_off.clear()
+            self._visits.clear()
             self._goal_moved()
         elif ev.kind == "goal-doubted":
             self._searched = set()
@@ -540,7 +537,7 @@ class Agent:
         pending = None
         if place is not None and not self.goals.moved and (place, on_goal) != self._last_visit:
             # a visit counts once however long the agent stays (an ended episode holds still)
-            pending = (place, self._visits_on if on_goal else self._visits_off)
+            pending = (place, 0 if on_goal else 1)
         self._last_visit = (place, on_goal)
         if on_goal:
             ev = self.goals.on_goal(after, self.body.step)
@@ -569,7 +566,7 @@ class Agent:
                 if (g is not None and n not in self.goals.failed and place is not None and place in ps
                         and self.goals.similar(after, g)):
                     reached.append(n)
-            on, off = self._visits_on.get(place, 0), self._visits_off.get(place, 0)
+            on, off = self._visits.get(place, (0, 0))
             chance = off / (on + off) if place is not None and on + off else 0.0
             if reached and chance > 0:
                 self._alike.add(place)
@@ -579,7 +576,7 @@ class Agent:
             if reached:
                 self._reset_tracking()
         if pending is not None:  # counted after the failure's chance was read
-            pending[1][pending[0]] = pending[1].get(pending[0], 0) + 1
+            self._visits.setdefault(pending[0], [0, 0])[pending[1]] += 1
         return StepRecord(self.body.step, self.body.trial, action, planned, target, on_goal, surprised, events)
 
     # ---- runs

@@ -94,7 +94,7 @@ def test_an_agent_with_a_small_place_memory_keeps_nothing_by_a_forgotten_place()
     n = len(pg)
     assert pg.forgotten > 0 and n <= 24
     assert any(r.reached for r in rows)
-    held = set(agent._searched) | set(agent._alike) | set(agent._visits_on) | set(agent._visits_off)
+    held = set(agent._searched) | set(agent._alike) | set(agent._visits)
     held |= {p for ps in agent.goal_places.values() for p in ps}
     held |= {p for p, _a in agent._goal_edges}
     assert all(0 <= p < n for p in held)
@@ -124,7 +124,7 @@ def test_an_arena_life_keeps_its_place_memory_bounded():
     sizes = []
     for _ in range(6):
         run(agent, world, steps=250)
-        sizes.append((len(pg), len(pg.edges), len(agent._visits_off) + len(agent._searched)))
+        sizes.append((len(pg), len(pg.edges), len(agent._visits) + len(agent._searched)))
     assert pg.forgotten > 500, sizes
     actions = len(world.actions)
     for places, edges, held in sizes[1:]:
