@@ -32,6 +32,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.agent import Timed  # the CPU time spent in the world's act
+
 ROOT = Path(__file__).resolve().parents[1]
 CORRIDOR = ROOT / "examples" / "worlds" / "corridor.sbl"
 
@@ -53,20 +55,6 @@ def rss_mb() -> float:
         import resource
 
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-
-
-class Timed:
-    """The CPU time spent in a callable (the world's ``act``)."""
-
-    def __init__(self, fn):
-        self.fn, self.cpu = fn, 0.0
-
-    def __call__(self, *a, **kw):
-        c0 = time.process_time()
-        try:
-            return self.fn(*a, **kw)
-        finally:
-            self.cpu += time.process_time() - c0
 
 
 def timed_world(world):

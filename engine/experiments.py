@@ -486,7 +486,7 @@ def _run(
 def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
                    log: EventLog | None, result: RunResult,
                    outputs: Mapping[str, Callable[[RunResult], Writer | None]],
-                   rows: TrialRows | None = None) -> list[str]:
+                   rows: TrialRows | None) -> list[str]:
     """Write the model (to ``save`` too), the event log, trials.csv and ``outputs``, each on
     its own: one that cannot be written does not keep the others from being written. Then
     the staged set is put in place, its manifest last (:meth:`Staging.commit`). The written
@@ -505,8 +505,6 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
     if staging is None:
         if log is not None:
             log.close()
-        if rows is not None:
-            rows.discard()
         return failed
 
     unstaged = len(failed)  # the failures so far are --save's, not the folder's
@@ -523,10 +521,8 @@ def _write_outputs(agent: Agent, staging: Staging | None, save: Path | None,
             staged(log.path.name, lambda p: log.close(to=p))
         else:
             log.close()
-    if rows is not None:  # every trial, streamed as each ended
-        staged("trials.csv", lambda p: rows.close(to=p))
-    else:
-        staged("trials.csv", lambda p: write_atomic(p, trials_csv(agent.trials)))
+    assert rows is not None  # made with the staging folder
+    staged("trials.csv", lambda p: rows.close(to=p))  # every trial, streamed as each ended
     for name, make in outputs.items():
         try:
             write = make(result)

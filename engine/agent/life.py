@@ -42,7 +42,7 @@ from .body import REFERENCE_SPANS, Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity, matches
 from .oscillation import OscillationDetector, scene_key
-from .places import GOAL
+from .places import GOAL, new_place
 from .planner import PlanConfig, Planner
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations (a 160 x 120 image), IR
@@ -251,19 +251,16 @@ class Agent:
     def _renumber_places(self, new_of: np.ndarray) -> None:
         """The place graph forgot places (``new_of``: old place -> new, -1 forgotten): what the
         agent keeps by place follows, the forgotten ones dropped."""
-        def to(p: object) -> int | None:
-            if not isinstance(p, (int, np.integer)) or not 0 <= p < len(new_of) or new_of[p] < 0:
-                return None
-            return int(new_of[p])
-
-        self.goal_places = {g: {q for p in ps if (q := to(p)) is not None}
+        self.goal_places = {g: {q for p in ps if (q := new_place(new_of, p)) is not None}
                             for g, ps in self.goal_places.items()}
-        self._searched = {q for p in self._searched if (q := to(p)) is not None}
-        self._alike = {q for p in self._alike if (q := to(p)) is not None}
-        self._visits = {q: n for p, n in self._visits.items() if (q := to(p)) is not None}
-        self._goal_edges = {(q, a): d for (p, a), d in self._goal_edges.items() if (q := to(p)) is not None}
+        self._searched = {q for p in self._searched if (q := new_place(new_of, p)) is not None}
+        self._alike = {q for p in self._alike if (q := new_place(new_of, p)) is not None}
+        self._visits = {q: n for p, n in self._visits.items()
+                        if (q := new_place(new_of, p)) is not None}
+        self._goal_edges = {(q, a): d for (p, a), d in self._goal_edges.items()
+                            if (q := new_place(new_of, p)) is not None}
         if self._last_visit is not None and self._last_visit[0] is not None:
-            self._last_visit = (to(self._last_visit[0]), self._last_visit[1])
+            self._last_visit = (new_place(new_of, self._last_visit[0]), self._last_visit[1])
         self.oscillation.reset()
 
     def _declared_span(self, obj: str, attr: str) -> float | None:

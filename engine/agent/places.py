@@ -44,6 +44,17 @@ GOAL = -1
 IMAGE_SPANS = {k: REFERENCE_SPANS[k] for k in ("x", "y", "size")}
 
 
+def new_place(new_of: np.ndarray, p: int) -> int | None:
+    """Place ``p``'s number after :meth:`PlaceGraph.forget` renumbered the places (``new_of``,
+    old -> new, -1 forgotten): None if it was forgotten (or is no place of ``new_of``);
+    GOAL stays GOAL."""
+    if p == GOAL:
+        return GOAL
+    if not 0 <= p < len(new_of) or new_of[p] < 0:
+        return None
+    return int(new_of[p])
+
+
 @dataclass
 class PlaceGraph:
     """Places (clusters of similar scenes) and the action edges between them.
@@ -382,24 +393,16 @@ class PlaceGraph:
         self.visits = [self.visits[p] for p in kept]
         self._last = [self._last[p] for p in kept]
 
-        def to(q: int) -> int | None:
-            return GOAL if q == GOAL else (None if gone[q] else int(new_of[q]))
-
         edges, recent = {}, {}
-        for (p, a), out in self.edges.items():  # in their order
+        for p, a in self.edges:  # in their order; an edge is the count of its outcomes
             if gone[p]:
                 continue
-            key = (int(new_of[p]), a)
-            seen = self._recent.get((p, a))
-            if seen is None:  # an edge set without its outcomes' history
-                c = Counter({to(q): n for q, n in out.items() if to(q) is not None})
-                if c:
-                    edges[key] = c
-                continue
-            kept = deque(((q2, i) for q, i in seen if (q2 := to(q)) is not None), maxlen=self.memory)
-            if kept:
-                recent[key] = kept
-                edges[key] = Counter(q for q, _ in kept)
+            outcomes = deque(((q2, i) for q, i in self._recent[(p, a)]
+                              if (q2 := new_place(new_of, q)) is not None), maxlen=self.memory)
+            if outcomes:
+                key = (int(new_of[p]), a)
+                recent[key] = outcomes
+                edges[key] = Counter(q for q, _ in outcomes)
         self.edges, self._recent = edges, recent
         self.goal_edges = {(int(new_of[p]), a): v for (p, a), v in self.goal_edges.items() if not gone[p]}
         self._steps.clear()

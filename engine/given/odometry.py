@@ -22,6 +22,7 @@ from sbl_lang.terms import Scene
 
 from ..agent.body import Witness
 from ..agent.life import Agent, AgentConfig
+from ..agent.places import new_place
 from ..learner import Learner
 from .corners import Lens
 from .homing import Homing, HomingConfig
@@ -89,8 +90,8 @@ class OdometryAgent(Agent):
         if self.homing is None:
             return
         vm = self.homing.view_map
-        vm.records = {int(new_of[p]): rows for p, rows in vm.records.items()
-                      if 0 <= p < len(new_of) and new_of[p] >= 0}
+        vm.records = {q: rows for p, rows in vm.records.items()
+                      if (q := new_place(new_of, p)) is not None}
 
     # ---- the hooks
     def _trial_begun(self) -> None:
