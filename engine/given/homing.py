@@ -56,6 +56,9 @@ from . import corners as C
 from .localise import LocaliseConfig, ParticleFilter, ViewMap
 from .slam import Slam, SlamConfig
 
+#: the views solved whose floor tells how well the solved box fits (the latest)
+FLOOR_VIEWS = 400
+
 
 @dataclass
 class HomingConfig:
@@ -291,6 +294,17 @@ class Homing:
         self.lens = lens
         if self.config.slam and self.metric is None:
             self.metric = Slam(self.config.metric)
+            self.metric.renumbered.append(self._renumber_nodes)
+
+    def _renumber_nodes(self, k: int, dropped: np.ndarray) -> None:
+        """The metric map dropped its first ``k`` nodes (``Slam.compact``; their solved poses
+        ``dropped``): the views seen at them keep the pose they were last moved to and no
+        longer follow the map (node -1), the floors seen at them go, the rest move down."""
+        for rows in self.view_map.records.values():
+            nodes = rows[:, 5]
+            rows[:, 5] = np.where(nodes >= k, nodes - k, np.where(nodes >= 0, -1.0, nodes))
+        self._floors = [(nd - k, size) for nd, size in self._floors if nd >= k]
+        self._signal_nodes = [nd - k for nd in self._signal_nodes if nd >= k]
 
     def _corners(self, scene: Scene | None, fresh: float) -> None:
         """The corners a view shows: recorded in the metric map and, in a trial begun lost
@@ -332,7 +346,7 @@ class Homing:
     def _walls(self) -> np.ndarray | None:
         """The box's walls between the solved corners (``corners.box``), if they explain the
         floor seen where the solution put the robot (a median error of at most
-        ``floor_fit`` rows per column over the latest 400 views solved; a corner solved far
+        ``floor_fit`` rows per column over the latest ``FLOOR_VIEWS`` (400) views solved; a corner solved far
         off gives a box that does not), kept until the solution changes."""
         m = self.metric
         assert m is not None and self.lens is not None
@@ -341,7 +355,7 @@ class Homing:
             walls = C.box(m.corners)
             self.box_fit = math.inf
             if walls is not None:
-                seen = np.array([r for r in self._floors if r[0] < len(m.poses)][-400:]).reshape(-1, 2)
+                seen = np.array([r for r in self._floors if r[0] < len(m.poses)][-FLOOR_VIEWS:]).reshape(-1, 2)
                 if len(seen):
                     p = m.poses[seen[:, 0].astype(int)]
                     error = C.floor_predicted(p[:, 0], p[:, 1], p[:, 2], walls, self.lens) - seen[:, 1] / self.lens.width
@@ -361,12 +375,11 @@ class Homing:
             nodes = rows[:, 5].astype(int)
             ok = (nodes >= 0) & (nodes < len(p))
             rows[ok, 0:3] = p[nodes[ok]]
-        first: dict[int, int] = {}
-        for start, node in m.trials:
-            first.setdefault(start, node)
+        del self._floors[:-FLOOR_VIEWS]  # all solved now: the latest are all _walls reads
+        first = m.start_poses()
         for i, s in enumerate(self.starts):
             if i and s.pose is not None and i in first:
-                s.pose = (float(p[first[i], 0]), float(p[first[i], 1]), float(p[first[i], 2]))
+                s.pose = first[i]
         if self.goal is not None and m.stay in m.goals:
             self.goal = m.goals[m.stay]
 

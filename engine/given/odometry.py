@@ -83,6 +83,8 @@ class OdometryAgent(Agent):
         lens = getattr(world, "lens", None)
         if self.homing is not None and lens is not None:
             self.homing.see_with(Lens(*lens))
+            if self.homing.metric is not None:
+                self.homing.metric.renumbered.append(self._renumber_goal_poses)
 
     def _renumber_views(self, new_of: np.ndarray) -> None:
         """The place graph forgot places (``new_of``: old place -> new, -1 forgotten): the view
@@ -92,6 +94,24 @@ class OdometryAgent(Agent):
         vm = self.homing.view_map
         vm.records = {q: rows for p, rows in vm.records.items()
                       if (q := new_place(new_of, p)) is not None}
+
+    def _renumber_goal_poses(self, k: int, dropped: np.ndarray) -> None:
+        """The metric map dropped its first ``k`` nodes (their solved poses ``dropped``): a goal
+        scene met at one of them is kept where the map last had it, if the map is followed
+        (``Homing.where_met``), else as it was; its node is -1, the rest move down."""
+        follows = self.homing is not None and self.homing.follows_map
+        for name, poses in self.goal_poses.items():
+            out = []
+            for x, y, node, sure in poses:
+                if node >= k:
+                    out.append((x, y, node - k, sure))
+                elif node < 0:
+                    out.append((x, y, node, sure))
+                elif follows:
+                    out.append((float(dropped[node, 0]), float(dropped[node, 1]), -1, True))
+                else:
+                    out.append((x, y, -1, sure))
+            poses[:] = out
 
     # ---- the hooks
     def _trial_begun(self) -> None:

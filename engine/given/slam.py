@@ -43,7 +43,7 @@ Nothing here reads the world's pose and nothing is random.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -82,6 +82,14 @@ class SlamConfig:
     #: where they were (``held`` inches) instead of by the bearings and signals of those poses
     window: int = 6000
     held: float = 2.0
+    #: past the window (a life longer than it), a solve's unknowns are only the last ``span``
+    #: poses, or ``span_new`` times those new since the last solve if more, but once the
+    #: poses added since the last whole window's solve reach a ``whole`` share of the window,
+    #: the whole window (so that a trial's end costs what its new poses do, not the window;
+    #: 0: the whole window at every solve)
+    span: int = 100
+    span_new: int = 4
+    whole: float = 0.5
 
 
 @dataclass
@@ -121,6 +129,23 @@ class Slam:
     _near: list[bool] = field(default_factory=list)
     #: the index in ``motions`` of the motion from each node
     _motion_at: dict[int, int] = field(default_factory=dict)
+    #: the record is bounded by the window: the nodes no solve can reach again are dropped
+    #: (``compact``) and the rest renumbered from 0; ``dropped`` counts them
+    dropped: int = 0
+    #: the solved pose of each start whose first trial's node was dropped (the later trials
+    #: from it are tied to it)
+    anchors: dict[int, tuple[float, float, float]] = field(default_factory=dict)
+    #: the rays (x, y, direction) the dropped nodes' bearings gave to corners not yet solved
+    _old_rays: dict[Key, list[tuple[float, float, float]]] = field(default_factory=dict)
+    #: the stays of the platform whose signals were all dropped but whose goal is still used
+    #: (the current stay and the one before): held where they were solved
+    _held_stays: set[int] = field(default_factory=set)
+    #: called with ``k`` and the dropped poses when the first ``k`` nodes were dropped: node
+    #: ``i >= k`` is now ``i - k`` (what keeps node numbers renumbers them)
+    renumbered: list[Callable[[int, np.ndarray], None]] = field(default_factory=list, repr=False,
+                                                                 compare=False)
+    #: the poses added since the last solve of the whole window (past the window)
+    _since_whole: int = 0
 
     @property
     def node(self) -> int:
@@ -158,6 +183,7 @@ class Slam:
             return
         self.signals = [(nd, self.stay - 1 if s == self.stay else s) for nd, s in self.signals]
         self.goals.pop(self.stay, None)
+        self._held_stays.discard(self.stay)
         self.stay -= 1
 
     # ---- solving
@@ -178,6 +204,7 @@ class Slam:
         x: np.ndarray | None = None
         shape = Solution(0, [], [])
         done = old
+        span = self._span(n - old)
         for end in list(range(old + self.config.chunk, n, self.config.chunk)) + [n]:
             if x is not None:
                 p[:done] = x[: 3 * done].reshape(done, 3)
@@ -185,8 +212,11 @@ class Slam:
                 if j not in firsts:
                     p[j] = self._step(p[j - 1], j - 1)
             corners = self._place_corners(p[:end])
-            lo = max(0, end - self.config.window) if self.config.window else 0
-            shape = Solution(end, sorted(corners), sorted({s for nd, s in self.signals if nd < end}), lo)
+            lo = max(0, end + self.dropped - self.config.window) - self.dropped if self.config.window else 0
+            if span:
+                lo = max(lo, end - span)
+            stays = {s for nd, s in self.signals if nd < end} | (self._held_stays & set(self.goals))
+            shape = Solution(end, sorted(corners), sorted(stays), lo)
             x = self._solve(self._vector(p[:end], corners, shape), shape)
             self._store(x, shape)
             done = end
@@ -194,7 +224,67 @@ class Slam:
         self._near = self._near_walls(x, shape)
         x = self._solve(x, shape)
         self._store(x, shape)
+        self.compact()
         return True
+
+    def _span(self, new: int) -> int:
+        """How many of the last poses a solve with ``new`` poses since the last one solves,
+        past the window (0: the window's)."""
+        c = self.config
+        if not c.window or not c.span or len(self.guess) + self.dropped <= c.window:
+            return 0
+        self._since_whole += new
+        if self._since_whole >= c.whole * c.window:
+            self._since_whole = 0
+            return 0
+        return max(c.span, c.span_new * new)
+
+    def compact(self) -> int:
+        """Drop the nodes no later solve can reach: with a window, a solve's first unknown is
+        at least the last solution's length less the window, and the motion into it starts
+        one node before; so the nodes before ``len(poses) - window - 1`` are only ever held.
+        They go once there are a quarter window of them (the record then keeps at most 1.25
+        windows and two nodes of poses), and with them their motions, bearings, signals and
+        trials: what is still used of them is kept apart (a start's first pose in
+        ``anchors``, the rays to corners not yet solved, the goal of the current stay and the
+        one before); the rest are renumbered from 0 and ``renumbered`` is told. The nodes
+        dropped (0: none)."""
+        w = self.config.window
+        k = len(self.poses) - w - 1
+        if not w or k < max(1, w // 4):
+            return 0
+        old = self.poses[:k].copy()
+        for s, nd in self.trials:
+            if nd < k and s not in self.anchors:
+                self.anchors[s] = (float(old[nd, 0]), float(old[nd, 1]), float(old[nd, 2]))
+        for nd, key, b in self.seen:
+            if nd < k and key not in self.corners:
+                self._old_rays.setdefault(key, []).append((old[nd, 0], old[nd, 1], old[nd, 2] + b))
+        self._old_rays = {key: r[-w:] for key, r in self._old_rays.items() if key not in self.corners}
+        kept = {s for nd, s in self.signals if nd >= k}
+        self._held_stays = {s for s in self._held_stays | set(self.goals)
+                            if s >= self.stay - 1 and s not in kept and s in self.goals}
+        self.trials = [(s, nd - k) for s, nd in self.trials if nd >= k]
+        self.motions = [(nd - k, a, t, b) for nd, a, t, b in self.motions if nd >= k]
+        self.seen = [(nd - k, key, b) for nd, key, b in self.seen if nd >= k]
+        self.signals = [(nd - k, s) for nd, s in self.signals if nd >= k]
+        self.guess = self.guess[k:]
+        self.poses = self.poses[k:].copy()
+        self._near = self._near[k:]
+        self._motion_at = {m[0]: i for i, m in enumerate(self.motions)}
+        self.dropped += k
+        for tell in self.renumbered:
+            tell(k, old)
+        return k
+
+    def start_poses(self) -> dict[int, tuple[float, float, float]]:
+        """Each start's solved pose: that of the first trial's first node."""
+        out = dict(self.anchors)
+        p = self.poses
+        for start, node in self.trials:
+            if start not in out and node < len(p):
+                out[start] = (float(p[node, 0]), float(p[node, 1]), float(p[node, 2]))
+        return out
 
     def _first_guess(self) -> np.ndarray:
         """Where the unknowns start: the last solution's poses; since then the filter's, but a
@@ -205,7 +295,7 @@ class Slam:
         p[:old] = self.poses
         if not self.corners:
             return p
-        seen: set[int] = set()
+        seen: set[int] = set(self.anchors)
         ends = [nd for _, nd in self.trials[1:]] + [len(p)]
         for (start, first), end in zip(self.trials, ends):
             new = start not in seen
@@ -303,7 +393,7 @@ class Slam:
         """The corners solved before where they were; a corner new to the problem where its
         rays from ``p`` meet (least squares), once there are enough of them, spread enough."""
         c = self.config
-        rays: dict[Key, list[tuple[float, float, float]]] = {}
+        rays: dict[Key, list[tuple[float, float, float]]] = {k: list(r) for k, r in self._old_rays.items()}
         for nd, k, b in self.seen:
             if nd < len(p):
                 rays.setdefault(k, []).append((p[nd, 0], p[nd, 1], p[nd, 2] + b))
@@ -321,6 +411,8 @@ class Slam:
             if np.linalg.cond(m) > 1e6:
                 continue
             out[k] = tuple(float(v) for v in np.linalg.solve(m, np.einsum("nij,nj->i", across, a[:, :2])))
+        for k, q in self.corners.items():  # solved before and not seen since the dropped nodes
+            out.setdefault(k, q)
         return out
 
     def _near_walls(self, x: np.ndarray, shape: Solution) -> list[bool]:
@@ -374,22 +466,29 @@ class Slam:
         sb = math.radians(c.bearing)
         first: dict[int, int] = {}
         ties = []
+        anchored = []  # ties to a start's first pose, dropped from the record
         for s, nd in self.trials:
             if nd >= n:
                 continue
-            if s in first:
+            if s in self.anchors:
+                if nd >= lo:
+                    anchored.append((nd, self.anchors[s]))
+            elif s in first:
                 if nd >= lo:
                     ties.append((first[s], nd))
             else:
                 first[s] = nd
         ta = np.array([t[0] for t in ties], dtype=int)
         tb = np.array([t[1] for t in ties], dtype=int)
+        an = np.array([t[0] for t in anchored], dtype=int)
+        av = np.array([t[1] for t in anchored], dtype=float).reshape(-1, 3)
         origin = np.array([3 * first.get(0, 0)])
-        held_at = origin[0] < 3 * lo  # the origin's pose is held with the window
+        held_at = origin[0] < 3 * lo or 0 in self.anchors  # the origin's pose is held with the window
+        windowed = bool(lo or self.dropped)
         signals = [(nd, s) for nd, s in self.signals if lo <= nd < n]
         # with a window, the corners and goals solved before are held near where they were
-        hc = [(i, self.corners[k]) for i, k in enumerate(shape.corners) if lo and k in self.corners]
-        hg = [(i, self.goals[s]) for i, s in enumerate(shape.stays) if lo and s in self.goals]
+        hc = [(i, self.corners[k]) for i, k in enumerate(shape.corners) if windowed and k in self.corners]
+        hg = [(i, self.goals[s]) for i, s in enumerate(shape.stays) if windowed and s in self.goals]
         hci = np.array([i for i, _ in hc], dtype=int)
         hcv = np.array([q for _, q in hc], dtype=float).reshape(-1, 2)
         hgi = np.array([i for i, _ in hg], dtype=int)
@@ -439,6 +538,10 @@ class Slam:
                 add((p[tb, 0] - p[ta, 0]) / st, [(3 * tb, 1 / st), (3 * ta, -1 / st)])
                 add((p[tb, 1] - p[ta, 1]) / st, [(3 * tb + 1, 1 / st), (3 * ta + 1, -1 / st)])
                 add(_wrap(p[tb, 2] - p[ta, 2]) / sth, [(3 * tb + 2, 1 / sth), (3 * ta + 2, -1 / sth)])
+            if len(an):
+                add((p[an, 0] - av[:, 0]) / st, [(3 * an, 1 / st)])
+                add((p[an, 1] - av[:, 1]) / st, [(3 * an + 1, 1 / st)])
+                add(_wrap(p[an, 2] - av[:, 2]) / sth, [(3 * an + 2, 1 / sth)])
             if not held_at:
                 o = origin // 3
                 add(p[o, 0] / 0.1, [(origin, 10.0)])  # the first start is the frame's origin

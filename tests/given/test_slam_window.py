@@ -41,7 +41,7 @@ def test_a_life_longer_than_the_window_solves_a_bounded_problem_and_stays_accura
         true.append(_drive(rng, slam, (0.0, 0.0, 0.0), 100, goal=(8.0, 8.0)))
         assert slam.solve()
     true = np.vstack(true)
-    assert len(slam.poses) == len(true) == 606
+    assert len(slam.poses) + slam.dropped == len(true) == 606  # the nodes before the window dropped
     most = 3 * 150 + 2 * len(CORNERS) + 2  # the window's poses, the corners, one goal
     assert max(sizes) <= most, (max(sizes), most)
     guess = np.array(slam.guess)
