@@ -10,7 +10,8 @@ fault drawn from the world's list (seeded) is applied. After each decile it prin
 process's resident memory, the saved model's size, the scenes and purged records the
 model holds, its live rules, the agent's places and the decile's ms/step (CPU time of this
 process, so that other processes on the machine do not count; split into the world's
-``act`` and the agent's rest, and the wall clock's beside it). The verdict compares deciles 3-10
+``act`` and the agent's rest, and the wall clock's beside it), and under it the model's KB
+by kind of statement (what a growing model holds). The verdict compares deciles 3-10
 with the second (the first holds the warm-up): each within ``--bound`` (1.2x).
 
     python benchmarks/soak.py [--scripted-steps 1000000] [--arena-steps 20000]
@@ -55,6 +56,16 @@ def rss_mb() -> float:
         import resource
 
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def model_kinds(text: str) -> dict[str, float]:
+    """The saved model's KB by kind of statement (a statement is a line, its first word the
+    kind: scene, lineage, info, purged, goal, ...), to tell what a growing model holds."""
+    out: dict[str, float] = {}
+    for line in text.splitlines():
+        kind = line.split(" ", 1)[0] if line[:1].isalpha() else "(other)"
+        out[kind] = out.get(kind, 0.0) + (len(line.encode()) + 1) / 1024
+    return out
 
 
 def timed_world(world):
@@ -114,6 +125,8 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
         print(f"{d + 1:>6} {done:>9} {ms:>8.3f} {world_ms:>6.2f} {ms - world_ms:>6.2f} {wall:>8.3f} "
               f"{row['rss']:>7.1f} {row['model']:>9.1f} {row['scenes']:>7} {purged:>7} "
               f"{row['rules']:>6} {places:>6} {row['trials']:>7}", flush=True)
+        kinds = sorted(model_kinds(text).items(), key=lambda kv: (-kv[1], kv[0]))
+        print("         model KB by kind: " + ", ".join(f"{k} {v:.1f}" for k, v in kinds[:8]), flush=True)
     if refused:
         print(f"  faults this world refused: {', '.join(sorted(refused))}")
     return rows
