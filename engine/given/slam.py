@@ -384,8 +384,11 @@ class Slam:
     def _vector(self, p: np.ndarray, corners: Mapping[Key, tuple[float, float]], shape: Solution) -> np.ndarray:
         goals = []
         for s in shape.stays:
+            if s in self.goals:
+                goals.append(self.goals[s])
+                continue
             at = p[[nd for nd, t in self.signals if t == s and nd < shape.n], :2]
-            goals.append(self.goals.get(s, tuple(at.mean(axis=0))))
+            goals.append(tuple(at.mean(axis=0)))
         return np.concatenate([p.ravel(), np.array([corners[k] for k in shape.corners]).ravel(),
                                np.array(goals).ravel()])
 
