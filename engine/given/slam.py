@@ -83,10 +83,11 @@ class SlamConfig:
     window: int = 6000
     held: float = 2.0
     #: past the window (a life longer than it), a solve's unknowns are only the last ``span``
-    #: poses, or ``span_new`` times those new since the last solve if more, but once the
-    #: poses added since the last whole window's solve reach a ``whole`` share of the window,
-    #: the whole window (so that a trial's end costs what its new poses do, not the window;
-    #: 0: the whole window at every solve)
+    #: poses, or ``span_new`` times those new since the last solve if more (and each chunk's
+    #: likewise, by its own new poses), but once the poses added since the last whole
+    #: window's solve reach a ``whole`` share of the window, the whole window after the wall
+    #: test (so that a trial's end costs what its new poses do, not the window; 0: the whole
+    #: window at every solve)
     span: int = 100
     span_new: int = 4
     whole: float = 0.5
@@ -193,7 +194,9 @@ class Slam:
         The poses since the last solution are added ``chunk`` at a time, each chunk
         started from the last solved pose by the motions commanded (a trial's first
         pose from the filter's, or from ``_align``), and solved with all before it; then
-        the wall test runs and the whole is solved once more."""
+        the wall test runs and the whole is solved once more. Past the window (``span``),
+        a chunk solves only its last ``span`` poses (or ``span_new`` times its new ones),
+        and the solve after the wall test those of ``_span``."""
         n = len(self.guess)
         if n < 2:
             return False
@@ -204,7 +207,9 @@ class Slam:
         x: np.ndarray | None = None
         shape = Solution(0, [], [])
         done = old
-        span = self._span(n - old)
+        past = self._past()
+        span = self._span(n - old) if past else 0
+        c = self.config
         for end in list(range(old + self.config.chunk, n, self.config.chunk)) + [n]:
             if x is not None:
                 p[:done] = x[: 3 * done].reshape(done, 3)
@@ -212,9 +217,9 @@ class Slam:
                 if j not in firsts:
                     p[j] = self._step(p[j - 1], j - 1)
             corners = self._place_corners(p[:end])
-            lo = max(0, end + self.dropped - self.config.window) - self.dropped if self.config.window else 0
-            if span:
-                lo = max(lo, end - span)
+            lo = self._window_lo(end)
+            if past:
+                lo = max(lo, end - max(c.span, c.span_new * (end - done)))
             stays = {s for nd, s in self.signals if nd < end} | (self._held_stays & set(self.goals))
             shape = Solution(end, sorted(corners), sorted(stays), lo)
             x = self._solve(self._vector(p[:end], corners, shape), shape)
@@ -222,17 +227,28 @@ class Slam:
             done = end
         assert x is not None
         self._near = self._near_walls(x, shape)
+        if past:
+            lo = self._window_lo(n)
+            shape = Solution(n, shape.corners, shape.stays, max(lo, n - span) if span else lo)
         x = self._solve(x, shape)
         self._store(x, shape)
         self.compact()
         return True
 
-    def _span(self, new: int) -> int:
-        """How many of the last poses a solve with ``new`` poses since the last one solves,
-        past the window (0: the window's)."""
+    def _window_lo(self, end: int) -> int:
+        """The first pose a problem of the poses before ``end`` solves: the window's."""
+        w = self.config.window
+        return max(0, end + self.dropped - w) - self.dropped if w else 0
+
+    def _past(self) -> bool:
+        """The life is longer than the window, and solves are cut to ``span``."""
         c = self.config
-        if not c.window or not c.span or len(self.guess) + self.dropped <= c.window:
-            return 0
+        return bool(c.window and c.span and len(self.guess) + self.dropped > c.window)
+
+    def _span(self, new: int) -> int:
+        """How many of the last poses the solve after the wall test solves, past the window,
+        with ``new`` poses since the last solve (0: the window's)."""
+        c = self.config
         self._since_whole += new
         if self._since_whole >= c.whole * c.window:
             self._since_whole = 0
