@@ -78,6 +78,9 @@ class RelevanceTable:
         self._flags: dict[tuple[str, str], Flag] = {}
         self.streaks: dict[tuple[str, str], int] = {}
         self._shapes: dict[str, set[str]] = {}
+        #: bumped whenever a flag is set (``set_flag``, the only way a flag's state changes;
+        #: the reason alone may change in place), for caches of what ``is_relevant`` answers
+        self.version = 0
 
     def is_relevant(self, feature: str, action: str) -> bool:
         """Usable in creation, splitting and refinement for this action?"""
@@ -108,6 +111,7 @@ class RelevanceTable:
     def set_flag(self, feature: str, action: str, state: str, step: int, reason: str) -> None:
         self._flags[(feature, action)] = Flag(state, step, reason)
         self.streaks.pop((feature, action), None)
+        self.version += 1
 
     def irrelevant_to(self, action: str) -> set[str]:
         """The features flagged irrelevant to an action."""

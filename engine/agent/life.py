@@ -276,10 +276,10 @@ class Agent:
     def _relevance_key(self) -> tuple:
         """What ``_relevant_anywhere`` answers from (a place graph keeps its relevance mask
         while this is the same): the table's changed features (a set that only grows) and
-        flags' states (``is_relevant`` reads nothing else), and the actions offered now."""
+        flags' states (``is_relevant`` reads nothing else: their version), and the actions
+        offered now."""
         table = self.learner.model.relevance
-        return (table, table.changed, len(table.changed),
-                tuple((f, a, fl.state) for f, a, fl in table.items()), self.body.actions)
+        return (table, table.changed, len(table.changed), table.version, self.body.actions)
 
     # ---- bookkeeping
     def emit(self, record: dict) -> None:
