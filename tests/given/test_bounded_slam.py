@@ -184,3 +184,24 @@ def test_the_agents_node_numbers_follow_the_map_when_it_drops_nodes(monkeypatch)
     last = np.concatenate([r[:, 5] for r in h.view_map.records.values()])
     assert last.max() < len(m.guess) and all(nd < len(m.guess) for _, _, nd, _ in
                                               sum(agent.goal_poses.values(), []))
+
+
+def test_past_the_window_a_long_trials_chunks_solve_their_own_poses_not_the_window(monkeypatch):
+    solved: list[int] = []  # the poses each solve of a trial's end takes as unknowns
+    real = Slam._solve
+
+    def spy(self, x, shape):
+        solved.append(shape.n - shape.lo)
+        return real(self, x, shape)
+
+    monkeypatch.setattr(Slam, "_solve", spy)
+    rng = np.random.default_rng(9)
+    slam = Slam(SlamConfig(window=150, span=40))
+    _drive(rng, slam, (0.0, 0.0, 0.0), 200, goal=(8.0, 8.0))
+    slam.solve()
+    del solved[:]
+    _drive(rng, slam, (0.0, 0.0, 0.0), 100, goal=(8.0, 8.0))  # 101 new poses: five chunks
+    slam.solve()
+    chunks, last = solved[:-1], solved[-1]
+    assert len(chunks) == 5 and max(chunks) <= 4 * 25  # span_new times a chunk's 25 poses
+    assert last == 150  # after the wall test, the whole window (4 x 101 is more than it)
