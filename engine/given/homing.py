@@ -134,9 +134,10 @@ class HomingConfig:
     paired geometric mean 0.92, within the spread between seeds), and E6 worse.
 
     ``slam`` (on by default) keeps a metric map in a world that offers its camera's lens
-    (engine/given/slam.py): at the end of each trial every pose of the life, the walls'
-    corners and the goal are solved together, and the solution moves the map of views, the
-    starts and the goal (``metric``: its settings). In a trial begun lost, each view that
+    (engine/given/slam.py): at the end of each trial every pose of the life (the last
+    ``SlamConfig.window`` of a longer one), the walls' corners and the goal are solved
+    together, and the solution moves the map of views, the starts and the goal (``metric``:
+    its settings). In a trial begun lost, each view that
     shows a known corner weighs the guesses by the bearing they predict (``corner_sigma``
     degrees), after drawing the share ``corner_fresh`` of them afresh where they would see
     the corner so (``corner_lost`` at the trial's first view), at most ``corner_reach``

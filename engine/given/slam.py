@@ -37,6 +37,11 @@ by Levenberg-Marquardt steps on the sparse normal equations (scipy), at most
 ``iterations`` of them with a soft_l1 loss and as many with ``loss``. The
 wall test then runs on the solution and the whole is solved once more.
 
+A life longer than ``window`` poses solves only the last ``window`` (the older ones held,
+the corners and goals held near where they were), past it a trial's end only its last
+``span`` poses but now and then the whole window, and the nodes no solve can reach again
+are dropped (``Slam.compact``), so that the record, and a solve, stay bounded.
+
 Nothing here reads the world's pose and nothing is random.
 """
 
