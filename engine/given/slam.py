@@ -96,6 +96,9 @@ class SlamConfig:
     span: int = 100
     span_new: int = 4
     whole: float = 0.5
+    #: past the window (some poses held), a descent stops when a step gains less than this
+    #: share of the cost (1e-6 within the window)
+    past_gain: float = 1e-3
 
 
 @dataclass
@@ -633,7 +636,7 @@ class Slam:
                 damping *= 10
             else:
                 break  # no step lowers the cost: a minimum
-            x, done = trial, cost - new_cost < 1e-6 * cost
+            x, done = trial, cost - new_cost < (self.config.past_gain if held else 1e-6) * cost
             r, J = f(x, True)
             cost, w = self._loss(r, loss)
             if done:
