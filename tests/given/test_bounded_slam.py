@@ -205,3 +205,34 @@ def test_past_the_window_a_long_trials_chunks_solve_their_own_poses_not_the_wind
     chunks, last = solved[:-1], solved[-1]
     assert len(chunks) == 5 and max(chunks) <= 4 * 25  # span_new times a chunk's 25 poses
     assert last == 150  # after the wall test, the whole window (4 x 101 is more than it)
+
+
+def test_past_the_window_a_descent_stops_sooner_and_lands_where_the_long_one_does(monkeypatch):
+    """``past_gain``: where poses are held (past the window) a descent stops once a step gains
+    less than that share of the cost; within the window it runs to 1e-6 as before."""
+    descents: dict[float, list[int]] = {}
+    final = {}
+    for gain in (1e-6, 1e-2):
+        steps: list[int] = []
+        real = S.spsolve
+
+        def counting(*a, _real=real, _steps=steps, **k):
+            _steps.append(1)
+            return _real(*a, **k)
+
+        monkeypatch.setattr(S, "spsolve", counting)
+        rng = np.random.default_rng(4)
+        slam = Slam(SlamConfig(window=WINDOW, past_gain=gain))
+        true = []
+        for _ in range(8):
+            true += [tuple(p) for p in np.asarray(_drive(rng, slam, (0.0, 0.0, 0.0), 40, goal=(8.0, 8.0)))]
+            slam.solve()
+        monkeypatch.setattr(S, "spsolve", real)
+        descents[gain] = steps
+        n = len(slam.poses)
+        final[gain] = (slam.poses.copy(), np.array(true[-n:]))
+    assert len(descents[1e-2]) < len(descents[1e-6])  # fewer linear solves past the window
+    (a, truth), (b, _) = final[1e-6], final[1e-2]
+    err_a = np.hypot(*(a[:, :2] - truth[:, :2]).T).mean()
+    err_b = np.hypot(*(b[:, :2] - truth[:, :2]).T).mean()
+    assert err_b < err_a + 0.5  # inches: as near the true poses
