@@ -100,7 +100,7 @@ class OdometryAgent(Agent):
         scene met at one of them is kept where the map last had it, if the map is followed
         (``Homing.where_met``), else as it was; its node is -1, the rest move down."""
         follows = self.homing is not None and self.homing.follows_map
-        for name, poses in self.goal_poses.items():
+        for poses in self.goal_poses.values():
             out = []
             for x, y, node, sure in poses:
                 if node >= k:

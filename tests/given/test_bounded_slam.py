@@ -11,6 +11,7 @@ whole window's.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -24,6 +25,7 @@ from engine.given.slam import Slam, SlamConfig, Solution
 from worlds import load_world
 
 from .test_slam import CORNERS, _drive, _error
+from .test_slam_window import numeric_jacobian
 
 WINDOW = 100
 #: the record a solve leaves: the window, the node before it, and at most a quarter window
@@ -96,12 +98,7 @@ def test_the_jacobian_with_a_tie_to_a_dropped_start_is_the_derivative_of_the_res
     x = np.concatenate([np.array(slam.guess).ravel() + 0.3 * rng.normal(size=3 * n),
                         20 * rng.normal(size=2 * len(corners))])
     r, J = f(x, True)
-    numeric = np.empty((len(r), len(x) - 3 * lo))
-    for i in range(3 * lo, len(x)):
-        e = np.zeros(len(x))
-        e[i] = 1e-6
-        numeric[:, i - 3 * lo] = (f(x + e, False)[0] - f(x - e, False)[0]) / 2e-6
-    assert np.abs(J.toarray() - numeric).max() < 1e-5
+    assert np.abs(J.toarray() - numeric_jacobian(f, x, lo)).max() < 1e-5
     # the tie pulls the trial's first pose (node 31) toward the anchor
     x2 = x.copy()
     x2[3 * 31: 3 * 31 + 3] = slam.anchors[0]
@@ -168,7 +165,7 @@ def test_the_agents_node_numbers_follow_the_map_when_it_drops_nodes(monkeypatch)
         want = np.where(r[:, 5] >= k, r[:, 5] - k, np.where(r[:, 5] >= 0, -1, r[:, 5]))
         assert np.array_equal(new[:, 5], want)
     assert h._floors == [(nd - k, size) for nd, size in floors if nd >= k]
-    assert any(nd < k for _, _, nd, _ in sum(met.values(), []))
+    assert any(nd < k for _, _, nd, _ in itertools.chain.from_iterable(met.values()))
     for g, v in met.items():
         want = [(x, y, nd - k, sure) if nd >= k else
                 (x, y, nd, sure) if nd < 0 else
@@ -183,7 +180,7 @@ def test_the_agents_node_numbers_follow_the_map_when_it_drops_nodes(monkeypatch)
     assert len(m.poses) <= 40 + 1 + 40 // 4
     last = np.concatenate([r[:, 5] for r in h.view_map.records.values()])
     assert last.max() < len(m.guess) and all(nd < len(m.guess) for _, _, nd, _ in
-                                              sum(agent.goal_poses.values(), []))
+                                              itertools.chain.from_iterable(agent.goal_poses.values()))
 
 
 def test_past_the_window_a_long_trials_chunks_solve_their_own_poses_not_the_window(monkeypatch):

@@ -83,11 +83,18 @@ def test_the_windowed_jacobian_is_the_derivative_of_the_residuals():
     f = slam._residuals(Solution(n, corners, [0], lo))
     x = np.concatenate([np.array(slam.guess).ravel() + 0.3 * rng.normal(size=3 * n),
                         20 * rng.normal(size=2 * len(corners)), [3.0, 4.0]])
-    r, J = f(x, True)
+    _, J = f(x, True)
     assert J.shape[1] == len(x) - 3 * lo
+    assert np.abs(J.toarray() - numeric_jacobian(f, x, lo)).max() < 1e-5
+
+
+def numeric_jacobian(f, x: np.ndarray, lo: int) -> np.ndarray:
+    """The residuals' Jacobian by central differences, in the unknowns after the ``lo`` held
+    poses (the columns the map's own Jacobian has)."""
+    r = f(x, False)[0]
     numeric = np.empty((len(r), len(x) - 3 * lo))
     for i in range(3 * lo, len(x)):
         e = np.zeros(len(x))
         e[i] = 1e-6
         numeric[:, i - 3 * lo] = (f(x + e, False)[0] - f(x - e, False)[0]) / 2e-6
-    assert np.abs(J.toarray() - numeric).max() < 1e-5
+    return numeric
