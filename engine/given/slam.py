@@ -255,7 +255,8 @@ class Slam:
 
     def _span(self, new: int) -> int:
         """How many of the last poses the solve after the wall test solves, past the window,
-        with ``new`` poses since the last solve (0: the window's)."""
+        with ``new`` poses since the last solve (0: the window's). Counts the ``new`` poses
+        towards the next whole-window solve, so it is called once a solve."""
         c = self.config
         self._since_whole += new
         if self._since_whole >= c.whole * c.window:
