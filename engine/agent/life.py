@@ -87,7 +87,10 @@ class AgentConfig:
     without the signal do); ``place_optimism``: on the place graph, an action never
     taken from a place is assumed to lead this many actions from the goal (0: off;
     engine/agent/places.py), so the agent tries what it has not tried where that
-    could be shorter than the way it knows.
+    could be shorter than the way it knows; ``search_patience``: searching for a goal
+    thought moved, this many searched actions in a row that reach no place not visited
+    since are an oscillation, broken by one exploratory action (0: off; the search's
+    ways can go round between two look-alike places, issue 35).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -109,6 +112,7 @@ class AgentConfig:
     forget_moved: bool = True
     give_ups_conclude: bool = True
     place_optimism: float = 6.0
+    search_patience: int = 12
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -228,6 +232,10 @@ class Agent:
         #: the actions that, taken in the current scene, left it as it was (since it last
         #: changed): planning and search do not choose them again here
         self._idle: set[str] = set()
+        #: searched actions in a row that reached no place unvisited since the "moved", and
+        #: how many places had been visited then
+        self._search_stale = 0
+        self._search_seen = 0
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -370,6 +378,10 @@ class Agent:
         moving = tuple(a for a in actions if a not in self._idle) or actions
         if not explore_only and (self.goals.moved or self.goals.doubted):
             step = self._search(scene, moving)
+            if step is not None and self._search_stuck():
+                explore = self.explorer.choose(scene, actions, self.advice_factor)
+                if explore is not None:
+                    return explore, False, None
             if step is not None:
                 self.via = "search"
                 return step, True, None
@@ -405,6 +417,23 @@ class Agent:
         if action is None:
             raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
         return action, False, None
+
+    def _search_stuck(self) -> bool:
+        """A searched action is due: True (and an oscillation logged) when ``search_patience``
+        searched actions in a row have reached no place not visited since the goal moved."""
+        seen = len(self._searched)
+        if seen != self._search_seen:
+            self._search_seen, self._search_stale = seen, 0
+            return False
+        self._search_stale += 1
+        n = self.config.search_patience
+        if not n or self._search_stale < n:
+            return False
+        self._search_stale = 0
+        self.emit({"kind": "oscillation", "goal": None, "pattern": "search",
+                   "detail": f"{n} searched actions reached no place not visited since; "
+                             f"one exploratory action"})
+        return True
 
     def _search(self, scene: Scene, actions: tuple[str, ...]) -> str | None:
         """The goal moved: search for it where the agent has not been since, using what it knows.
