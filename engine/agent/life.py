@@ -118,6 +118,8 @@ class AgentConfig:
     def __post_init__(self) -> None:
         if self.streams not in STREAMS:
             raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
+        if not isinstance(self.search_patience, int) or self.search_patience < 0:
+            raise ValueError(f"search_patience must be a whole number of at least 0, not {self.search_patience!r}")
 
 
 @dataclass

@@ -40,6 +40,8 @@ def test_searched_actions_that_reach_no_new_place_are_broken_by_one_exploratory_
     assert [e["pattern"] for e in log if e["kind"] == "oscillation"] == ["search"]
     agent._searched.add(1)  # a place not visited since: progress, the count starts again
     assert [agent._search_stuck() for _ in range(3)] == [False, False, False]
+    with pytest.raises(ValueError, match="search_patience"):
+        AgentConfig(search_patience=-1)
     off = Agent(world, config=AgentConfig(seed=1, search_patience=0))
     off.start(1)
     assert not any(off._search_stuck() for _ in range(50))
