@@ -51,7 +51,8 @@ def test_the_summary_judges_each_world_from_the_runs(rows):
 
 @pytest.mark.slow
 def test_the_quick_run_docs_report_holds_in_every_world(tmp_path):
-    """docs/experiments.md's E7 table: ``sbl experiment e7 --quick --serial --seeds 1-3``."""
+    """``sbl experiment e7 --quick --serial --seeds 1-3`` holds in its three worlds, as the full
+    run does in them (docs/experiments.md, E7)."""
     from engine.replication.harness import run_experiment
 
     r = run_experiment(e7, [1, 2, 3], quick=True, out=tmp_path)
