@@ -90,7 +90,9 @@ class AgentConfig:
     could be shorter than the way it knows; ``search_patience``: searching for a goal
     thought moved, this many searched actions in a row that reach no place not visited
     since are an oscillation, broken by one exploratory action (0: off; the search's
-    ways can go round between two look-alike places, issue 35).
+    ways can go round between two look-alike places, issue 35); ``doubt_edges``: a goal
+    doubted (every goal scene failed at look-alikes, so not thought moved) is searched for
+    first by the place-and-action pairs that brought the signal, then as after a move.
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -113,6 +115,7 @@ class AgentConfig:
     give_ups_conclude: bool = True
     place_optimism: float = 6.0
     search_patience: int = 12
+    doubt_edges: bool = True
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -447,6 +450,14 @@ class Agent:
         """
         pg = self.planner.places
         allowed = lambda a: self.advice_factor(scene, a) > 0
+        edges = {k: sum(v) / len(v) for k, v in self._goal_edges.items() if any(v)}
+        if self.goals.doubted and not self.goals.moved and edges and self.config.doubt_edges:
+            # not moved, only a look-alike: head first for the actions that brought the signal
+            pg.goal_edges = edges
+            step = pg.best_action(scene, {GOAL}, actions, self.config.plan.place_neighbours,
+                                  self.config.plan.place_reach, allowed)
+            if step is not None:
+                return step[0]
         here = pg.place_of(scene, create=False)
         if here is not None:
             untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]

@@ -258,8 +258,8 @@ def _delta(attr: str, before: float, after: float) -> float:
 
 
 def _apply(attr: str, v: float, d: float) -> float:
-    if attr == "size":
-        return (v + 50.0) * math.exp(d) - 50.0
+    if attr == "size":  # an area: a shrink imagined past nothing leaves nothing
+        return max(0.0, (v + 50.0) * math.exp(d) - 50.0)
     return v + d
 
 
