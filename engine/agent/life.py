@@ -450,14 +450,15 @@ class Agent:
         """
         pg = self.planner.places
         allowed = lambda a: self.advice_factor(scene, a) > 0
-        edges = {k: sum(v) / len(v) for k, v in self._goal_edges.items() if any(v)}
-        if self.goals.doubted and not self.goals.moved and edges and self.config.doubt_edges:
+        if self.config.doubt_edges and self.goals.doubted and not self.goals.moved:
             # not moved, only a look-alike: head first for the actions that brought the signal
-            pg.goal_edges = edges
-            step = pg.best_action(scene, {GOAL}, actions, self.config.plan.place_neighbours,
-                                  self.config.plan.place_reach, allowed)
-            if step is not None:
-                return step[0]
+            edges = self._signal_edges()
+            if edges:
+                pg.goal_edges = edges
+                step = pg.best_action(scene, {GOAL}, actions, self.config.plan.place_neighbours,
+                                      self.config.plan.place_reach, allowed)
+                if step is not None:
+                    return step[0]
         here = pg.place_of(scene, create=False)
         if here is not None:
             untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]
@@ -486,11 +487,16 @@ class Agent:
         # before is a look-alike (a view that comes in two poses, MiniGrid's corners): head
         # instead for the actions that brought the signal
         alike = out & self._alike
-        edges = {k: sum(v) / len(v) for k, v in self._goal_edges.items() if any(v)}
+        edges = self._signal_edges()
         self.planner.places.goal_edges = edges if alike else {}
         if alike and edges:
             out = (out - alike) | {GOAL}
         return out
+
+    def _signal_edges(self) -> dict[tuple[int, str], float]:
+        """(place, action) -> the share of its latest outcomes that brought the goal signal, for
+        the edges that ever did (the place graph's ``goal_edges``)."""
+        return {k: sum(v) / len(v) for k, v in self._goal_edges.items() if any(v)}
 
     def _progress(self, plan) -> None:
         """Planned actions should bring the goal closer: fewer actions left, or a smaller distance."""
