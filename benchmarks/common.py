@@ -17,6 +17,7 @@ from typing import Any
 
 from engine.agent import AgentConfig, PlanConfig
 from engine.given.homing import check_settings, setting_from_text
+from engine.learner import LearnerConfig
 from sbl_lang.errors import SblError
 from worlds import load_world
 
@@ -91,16 +92,18 @@ def geometric_mean_t(logs: list[float]) -> tuple[float, float]:
 
 #: the keys of a variant that are not homing settings: ``given`` (null: the SBL agent, given
 #: nothing; "odometry": the extension of engine/given/), ``places`` (false: the rules
-#: planner alone, without the place graph), ``agent`` and ``plan`` (objects of AgentConfig
-#: and PlanConfig fields whose values are JSON numbers, true/false or strings); one tuple
+#: planner alone, without the place graph), ``agent``, ``plan`` and ``learner`` (objects of
+#: AgentConfig, PlanConfig and LearnerConfig fields whose values are JSON numbers, true/false
+#: or strings; ``learner`` replaces fields of the agent's own learner); one tuple
 #: with engine/replication/water.py, whose run_one makes the water maze's runs
 from engine.replication.water import AGENT_KEYS
 
 
 def variants(text: str) -> dict[str, dict]:
-    """Variants from JSON: an object of names, each an object of settings: ``given`` and
-    ``places`` (AGENT_KEYS) and HomingConfig fields, each of these checked as ``sbl run --homing``
-    checks it (engine.given.homing.setting_from_text); homing settings need ``"given": "odometry"``
+    """Variants from JSON: an object of names, each an object of settings: ``given``,
+    ``places``, ``agent``, ``plan`` and ``learner`` (AGENT_KEYS: the last three objects of
+    AgentConfig, PlanConfig and LearnerConfig fields) and HomingConfig fields, each of these
+    checked as ``sbl run --homing`` checks it (engine.given.homing.setting_from_text); homing settings need ``"given": "odometry"``
     (or ``--given odometry``)."""
     try:
         data = json.loads(text)
@@ -119,6 +122,7 @@ def variants(text: str) -> dict[str, dict]:
                 raise ValueError(f"places must be true or false, not {places!r}")
             _check_fields(settings, "agent", AgentConfig)
             _check_fields(settings, "plan", PlanConfig)
+            _check_fields(settings, "learner", LearnerConfig)
             homing = {key: setting_from_text(key, _as_text(value))
                       for key, value in settings.items() if key not in AGENT_KEYS}
             check_settings(homing)
@@ -137,6 +141,9 @@ def _check_fields(settings: dict, key: str, cls: type) -> None:
     for name, value in given.items():
         f = known.get(name)
         default = getattr(cls(), name, None) if f is not None else None
+        optional = f is not None and default is None and "int" in str(f.type)  # max_causes
+        if optional and (value is None or (isinstance(value, int) and not isinstance(value, bool))):
+            continue
         if f is None or not isinstance(default, (bool, int, float, str)):
             raise ValueError(f"{key}: no setting named '{name}' ({', '.join(sorted(known))})")
         kind = (int, float) if isinstance(default, float) else type(default)

@@ -275,8 +275,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--late", type=late_range, default=(5, 9),
                     help="the trials compared with the oracle (default 5-9)")
     ap.add_argument("--variants", type=variants, default={"default": {}},
-                    help='homing settings, as JSON: {"name": {"field": value, ...}, ...}; the first is '
-                         "the baseline (default: the default settings alone)")
+                    help='settings as JSON, {"name": {...}, ...}, the first the baseline (default: '
+                         'the defaults alone): "places": false (the rules planner alone); "agent", '
+                         '"plan", "learner": objects of AgentConfig, PlanConfig, LearnerConfig fields '
+                         '(the last over the agent\'s learner); "given": "odometry" and its homing '
+                         "fields for the extension")
     ap.add_argument("--given", choices=("odometry",),
                     help="beyond the paper: every variant without a \"given\" of its own runs the "
                          "agent given an efference copy and the camera's geometry (engine/given/); "

@@ -13,7 +13,7 @@ import numpy as np
 from .common import figure, png
 
 #: the keys of a variant that are not homing settings (benchmarks/common.py checks them)
-AGENT_KEYS = ("given", "places", "agent", "plan")
+AGENT_KEYS = ("given", "places", "agent", "plan", "learner")
 
 
 def run_one(world: str | None, seed: int, settings: dict | None = None, trials: int = 9,
@@ -41,7 +41,15 @@ def run_one(world: str | None, seed: int, settings: dict | None = None, trials: 
         raise ValueError("homing settings need given odometry")
     plan = PlanConfig(**{"use_places": settings.get("places", True), **settings.get("plan", {})})
     config = AgentConfig(**{"seed": seed, "streams": streams, "plan": plan, **settings.get("agent", {})})
-    agent = given_agent(given, w, config=config, log=log, witness=Witness(w),
+    learner = None
+    if settings.get("learner"):
+        from dataclasses import replace
+
+        from engine.agent.life import learner_config_for
+        from engine.learner import Learner
+
+        learner = Learner(replace(learner_config_for(w), **settings["learner"]))
+    agent = given_agent(given, w, learner=learner, config=config, log=log, witness=Witness(w),
                         homing=HomingConfig(**homing) if given else None)
     rows = agent.run_trials(trials)
     return {
