@@ -41,6 +41,7 @@ from ..learner import Learner, LearnerConfig
 from .body import REFERENCE_SPANS, Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity, matches
+from .history import HistoryGraph
 from .oscillation import OscillationDetector, scene_key
 from .places import GOAL, new_place
 from .planner import PlanConfig, Planner
@@ -92,7 +93,13 @@ class AgentConfig:
     since are an oscillation, broken by one exploratory action (0: off; the search's
     ways can go round between two look-alike places, issue 35); ``doubt_edges``: a goal
     doubted (every goal scene failed at look-alikes, so not thought moved) is searched for
-    first by the place-and-action pairs that brought the signal, then as after a move.
+    first by the place-and-action pairs that brought the signal, then as after a move;
+    ``history``: places told apart by how they were entered (engine/agent/history.py):
+    while the goal is not thought moved and some lived action brought the signal, the
+    step is the one the entries' record says leads there soonest (with ``place_optimism``
+    for actions never taken from a place), ahead of the place graph and the rules;
+    ``history_patience`` such steps in a row that do not bring its cost down are an
+    oscillation, broken by one exploratory action.
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -116,6 +123,8 @@ class AgentConfig:
     place_optimism: float = 6.0
     search_patience: int = 12
     doubt_edges: bool = True
+    history: bool = True
+    history_patience: int = 12
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -197,6 +206,7 @@ class Agent:
         # tells the agent which places it forgot
         self.planner.places.protected = self._protected_places
         self.planner.places.renumbered.append(self._renumber_places)
+        self.planner.places.renumbered.append(self._renumber_entries)
         #: M11's oscillation between goals (and plans that undo each other), detected and
         #: logged; the agent's response is the ``patience`` count's exploratory burst
         self.oscillation = OscillationDetector(
@@ -241,6 +251,13 @@ class Agent:
         #: how many places had been visited then
         self._search_stale = 0
         self._search_seen = 0
+        #: places told apart by how they were entered (engine/agent/history.py): the node the
+        #: agent is at, and how many history steps in a row did not bring it closer
+        self.history = HistoryGraph(optimism=self.config.place_optimism)
+        self._entry: int | None = None
+        self._history_expects = False
+        self._history_best = math.inf
+        self._history_stale = 0
 
     # ---- advice and relevance
     def advice_factor(self, scene: Scene, action: str) -> float:
@@ -275,6 +292,10 @@ class Agent:
         if self._last_visit is not None and self._last_visit[0] is not None:
             self._last_visit = (new_place(new_of, self._last_visit[0]), self._last_visit[1])
         self.oscillation.reset()
+
+    def _renumber_entries(self, new_of: np.ndarray) -> None:
+        keep = self.history.renumber(new_of)
+        self._entry = keep.get(self._entry) if self._entry is not None else None
 
     def _declared_span(self, obj: str, attr: str) -> float | None:
         """The span a tolerance scales to: the config's width and height, else the body's."""
@@ -317,6 +338,7 @@ class Agent:
             self.emit({"kind": "no-goal-signal", "goal": None,
                        "detail": "the world offers no goal signal: the agent explores and learns, "
                                  "and tracks only the goals a user gives"})
+        self._begin_entry()
         self._trial_begun()
         return self.scene
 
@@ -330,8 +352,16 @@ class Agent:
         self.goals.current = None
         self._reset_tracking()
         self.oscillation.reset()
+        self._begin_entry()
         self._trial_begun()
         return self.scene
+
+    def _begin_entry(self) -> None:
+        """A trial begins: its first place is an entry of its own (nothing before it)."""
+        assert self.scene is not None
+        self._entry = self.history.node(None, None, self.planner.places.place_of(self.scene, create=False))
+        self._history_best = math.inf
+        self._history_stale = 0
 
     # ---- hooks for an extension given more (engine/given/); nothing here
     def _trial_begun(self) -> None:
@@ -381,6 +411,19 @@ class Agent:
         # an action that left this very scene unchanged is not planned or searched again here
         # (it would be again and again: 593 forwards into a wall, issue 35)
         moving = tuple(a for a in actions if a not in self._idle) or actions
+        if (not explore_only and self.config.history and self.config.plan.use_places
+                and not self.goals.moved):
+            step = self._history_step(scene, moving)
+            if step is not None:
+                self.via = "history"
+                # the goal scenes are tracked as ever (M11) where the way lived expects the
+                # signal: a view of one reached then without it is a failure of that scene
+                # (passing a look-alike on the way is not)
+                target = None
+                self._history_expects = self.history.expects_signal(self._entry, step)
+                if self._history_expects:
+                    target = self._target()
+                return step, True, target.name if target is not None else None
         if not explore_only and (self.goals.moved or self.goals.doubted):
             step = self._search(scene, moving)
             if step is not None and self._search_stuck():
@@ -422,6 +465,31 @@ class Agent:
         if action is None:
             raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
         return action, False, None
+
+    def _history_step(self, scene: Scene, actions: tuple[str, ...]) -> str | None:
+        """``history``: the step of the way lived from this entry to the goal signal, if any.
+        ``history_patience`` such steps in a row that do not bring the cost down are an
+        oscillation (a way through look-alikes the entries do not tell apart, or optimism
+        about what is untried), logged and broken by one exploratory action."""
+        if not self.history.knows_signal:
+            return None
+        found = self.history.best_action(self._entry, actions,
+                                         lambda a: self.advice_factor(scene, a) > 0)
+        if found is None:
+            return None
+        action, cost = found
+        if cost < self._history_best - 1e-9:
+            self._history_best, self._history_stale = cost, 0
+        else:
+            self._history_stale += 1
+            if self._history_stale >= self.config.history_patience:
+                self._history_stale = 0
+                self._history_best = math.inf
+                self.emit({"kind": "oscillation", "goal": None, "pattern": "history",
+                           "detail": f"{self.config.history_patience} steps of the lived way without "
+                                     f"getting closer; one exploratory action"})
+                return self.explorer.choose(scene, actions, self.advice_factor)
+        return action
 
     def _search_stuck(self) -> bool:
         """A searched action is due: True (and an oscillation logged) when ``search_patience``
@@ -530,6 +598,7 @@ class Agent:
             self._searched = set()
             # what brought the goal, and where views of it came without it, held for the old goal
             self._goal_edges.clear()
+            self.history.forget_signal()
             self._alike.clear()
             self._visits.clear()
             self._goal_moved()
@@ -570,11 +639,17 @@ class Agent:
             self._tracking_steps += 1
         on_goal = self.body.goal
         place = self.planner.places.place_of(after, create=False)
+        start = self.planner.places.place_of(before, create=False)
+        entry = self.history.node(start, action, place)
         if not self._was_on_goal:  # an action taken on the goal (an ended episode) says nothing
-            start = self.planner.places.place_of(before, create=False)
             key = (start, action)
             if start is not None and (on_goal or key in self._goal_edges):
                 self._goal_edges.setdefault(key, deque(maxlen=4)).append(on_goal)
+        if self._entry is not None and not (self._was_on_goal and after == before):
+            # the entries learn from the actions after the goal too (the ways back onto it
+            # from beside it), but not from an ended episode, which holds still
+            self.history.record(self._entry, action, entry, on_goal)
+        self._entry = entry
         self._was_on_goal = on_goal
         self._acted(before, action, after, on_goal, place)
         if place is not None:
@@ -606,11 +681,19 @@ class Agent:
             self._reset_tracking()
         elif target is not None and planned:
             reached = []
+            expected = self.via == "history" and self._history_expects
             for n, ps in self.goal_places.items():
                 g = self.goals.get(n)
-                if (g is not None and n not in self.goals.failed and place is not None and place in ps
-                        and self.goals.similar(after, g)):
+                if (g is not None and n not in self.goals.failed and self.goals.similar(after, g)
+                        and (expected or (place is not None and place in ps))):
+                    # a goal scene's view where it was met on the goal, or where the way lived
+                    # brought the signal before (the place itself may differ by a little noise)
                     reached.append(n)
+            if (expected and not reached and target not in self.goals.failed
+                    and self.goals.get(target) is not None):
+                # the way lived brought the signal here before and did not now: the tracked
+                # scene was, as far as the agent can tell, reached in vain
+                reached.append(target)
             on, off = self._visits.get(place, (0, 0))
             chance = off / (on + off) if place is not None and on + off else 0.0
             if reached and chance > 0:

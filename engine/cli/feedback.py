@@ -52,12 +52,15 @@ class Given:
 
 
 def goal_state(rec: Any, agent: Any) -> str:
-    """The goal part of the bar's postfix: on the goal, searching, tracking NAME, exploring."""
+    """The goal part of the bar's postfix: on the goal, searching, heading for the goal (the
+    way lived to where the signal came, engine/agent/history.py), tracking NAME, exploring."""
     if rec.goal:
         return "on the goal"
     goals = getattr(agent, "goals", None)
     if goals is not None and goals.moved:
         return "goal moved, searching"
+    if rec.planned and getattr(agent, "via", None) == "history":
+        return "heading for the goal"
     if rec.target:
         return f"tracking {rec.target}"
     return "exploring"

@@ -34,15 +34,19 @@ GIVEN = {"odometry": "an efference copy (each action's nominal motion) and the c
 
 @dataclass
 class OdometryConfig(AgentConfig):
-    """The SBL agent's settings, and ``homing``: how it homes on what it is given."""
+    """The SBL agent's settings, and ``homing``: how it homes on what it is given. The
+    entries of engine/agent/history.py are off (``history``): homing on the map is this
+    agent's way to the goal, and its figures (docs/given.md) were measured so."""
 
     homing: HomingConfig = field(default_factory=HomingConfig)
+    history: bool = False
 
     @classmethod
     def of(cls, config: AgentConfig | None, homing: HomingConfig | None = None) -> OdometryConfig:
         """An agent's settings with homing settings added (the defaults when None)."""
         base = config or AgentConfig()
         own = {f.name: getattr(base, f.name) for f in fields(AgentConfig)}
+        own["history"] = getattr(base, "history", False) if isinstance(base, OdometryConfig) else False
         return cls(**own, homing=homing or getattr(base, "homing", None) or HomingConfig())
 
 

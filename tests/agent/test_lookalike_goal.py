@@ -27,7 +27,10 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
 def test_a_look_alike_of_the_goal_view_does_not_make_the_goal_move(seed):
     log: list[dict] = []
-    agent = Agent(load_world(str(LOOKALIKE)), config=AgentConfig(seed=seed), log=log.append)
+    # without the entries (engine/agent/history.py), which tell the look-alike from the goal
+    # by the way into it, so that it is not reached: the goal list's own guard is under test
+    agent = Agent(load_world(str(LOOKALIKE)), config=AgentConfig(seed=seed, history=False),
+                  log=log.append)
     agent.run_trials(10)
     failures = [r for r in log if r["kind"] == "goal-failure"]
     assert failures, "the look-alike was reached without the goal (the case under test)"

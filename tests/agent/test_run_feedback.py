@@ -122,4 +122,7 @@ def test_the_bar_moves_per_action_with_trial_and_goal_state(capsys) -> None:
     assert seen[0][1] == "trial 1/9" and seen[-1][1] == "trial 2/9"
     states = {p.split(", ")[-1] for _, _, p in seen}
     assert "exploring" in states and "on the goal" in states
-    assert any(s.startswith("tracking g") for s in states)
+    # trial 2 goes the way trial 1 lived to the goal (engine/agent/history.py), or tracks a
+    # goal scene where that way is not known
+    assert "heading for the goal" in states or any(s.startswith("tracking g") for s in states)
+    assert "heading for the goal" in states

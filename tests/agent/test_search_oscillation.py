@@ -55,7 +55,7 @@ def test_minigrid_empty_8x8_search_does_not_alternate_between_two_places():
     log: list[dict] = []
     # the life as traced, before a doubted goal was searched for where the signal came
     # (doubt_edges, tests/agent/test_doubted_search.py), which changes this life's course
-    agent = Agent(world, config=AgentConfig(seed=3, doubt_edges=False), log=log.append)
+    agent = Agent(world, config=AgentConfig(seed=3, doubt_edges=False, history=False), log=log.append)
     trials = agent.run_trials(6)
     # without the guard (search_patience=0) this life holds 596 alternating searched actions
     # and gives up trials 3, 5 and 6 at 600 actions

@@ -1,0 +1,377 @@
+"""Places told apart by how they were entered: a memory of ways to the goal signal.
+
+A place (engine/agent/places.py) is a cluster of scenes that look alike, and in
+many worlds views that look alike come from different poses: MiniGrid's empty
+rooms are symmetric, so 144 poses of Empty-8x8 give 86 distinct views, and a
+way planned over places goes wrong wherever it passes a look-alike. What
+separates most of them is where the agent came from. So this graph's nodes are
+*entries*: (the place before, the action, the place after), and the place a trial
+begins in is an entry of its own (nothing before it). The agent's own record of
+one life on one seed of Empty-8x8 (a diagnostic that read the true pose):
+34 % of its steps were at a place whose most frequent pose was not theirs; at
+entries, 19 %.
+
+The edges are what each action did from each entry (the latest ``memory``
+outcomes), and the goal edges the (entry, action) pairs that brought the goal
+signal, with the share of their latest outcomes that did. :meth:`best_action` is
+the greedy step of a stochastic shortest path to the signal, over what was
+lived only: no optimism about actions never taken, so it answers only where the
+agent has been on its way to the goal before, and the agent's other planning
+takes over elsewhere. Nothing here reads more than the scenes' places, the
+actions and the goal signal (SPEC §3.1).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections import deque
+from collections.abc import Callable, Iterable
+
+import numpy as np
+
+from .places import new_place
+
+#: an entry: (the place before, the action, the place after); (None, None, p) a trial's start
+Entry = tuple
+
+
+class HistoryGraph:
+    """Entries, the actions' outcomes between them and the edges that brought the signal.
+
+    Where an action was never taken from an entry, what it did from the entry's place
+    (from any entry of it) stands in (back-off), so the ways lived through a place join
+    up however the place was entered: a variable-order model, the entry where it is
+    known, the place where not; an action the entry's own record contradicts is not
+    believed there. An edge that brought the signal and then did not is believed no
+    more until it brings it again (the goal moved, or the entry was a look-alike).
+    ``optimism`` (0: off), as the place graph's (R-max): an action never taken from an
+    entry's place, nor from the entry, is assumed to lead this many actions from the goal.
+    ``memory``: the latest outcomes kept per edge.
+    """
+
+    def __init__(self, memory: int = 4, optimism: float = 0.0) -> None:
+        self.memory = memory
+        self.optimism = optimism
+        self._acts: set[str] = set()
+        self._ids: dict[Entry, int] = {}
+        self._entries: list[Entry] = []
+        self._at: dict[int, list[int]] = {}  # place -> the entries into it
+        #: (node, action) -> the latest nodes it led to
+        self.edges: dict[tuple[int, str], deque] = {}
+        #: (node, action) -> whether each of its latest outcomes brought the goal signal, for
+        #: the edges that ever did
+        self.signal: dict[tuple[int, str], deque] = {}
+        #: the same, by the entry's place: (place, action) -> the latest nodes, the signal
+        self.place_edges: dict[tuple[int, str], deque] = {}
+        self.place_signal: dict[tuple[int, str], deque] = {}
+        self._version = 0
+        self._cost: list | None = None  # [version, dist, heap, settled, start]: the walk so far
+        # ---- what the costs are computed from, kept as the records change (one edge at a time)
+        #: target node -> {(node, action): the step's cost} over the outcomes believed now
+        self._into: dict[int, dict[tuple[int, str], float]] = {}
+        self._outs_of: dict[tuple[int, str], tuple[int, ...]] = {}
+        #: (node, action) -> the cost of the signal it brings (1 - log share), where it does
+        self._start_of: dict[tuple[int, str], float] = {}
+        #: place -> the actions taken from it (from any entry)
+        self._tried: dict[int, set[str]] = {}
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def node(self, before: int | None, action: str | None, after: int | None) -> int | None:
+        """The node of an entry (made when new); None when the place after is not known."""
+        if after is None:
+            return None
+        key = (before, action if before is not None else None, after)
+        n = self._ids.get(key)
+        if n is None:
+            n = self._ids[key] = len(self._entries)
+            self._entries.append(key)
+            self._at.setdefault(after, []).append(n)
+            for a in sorted(self._tried.get(after, ())):  # its place's record stands in
+                self._refresh(n, a)
+            if self._tried.get(after):
+                self._version += 1
+        return n
+
+    def entry(self, node: int) -> Entry:
+        return self._entries[node]
+
+    @staticmethod
+    def _push(table: dict, key: tuple, value: object, memory: int) -> bool:
+        """Append to a key's latest outcomes; True when what they say (their counts) changed."""
+        seen = table.get(key)
+        if seen is None:
+            table[key] = deque([value], maxlen=memory)
+            return True
+        before = sorted(map(repr, seen)) if len(seen) == memory else None
+        seen.append(value)
+        return before is None or before != sorted(map(repr, seen))
+
+    def record(self, node: int, action: str, to: int | None, signal: bool) -> None:
+        """``action`` from ``node`` led to ``to`` (None: a scene of no known place), with or
+        without the goal signal."""
+        m = self.memory
+        place = self._entries[node][2]
+        if action not in self._acts:
+            self._acts.add(action)
+            changed_acts = True
+        else:
+            changed_acts = False
+        changed = False
+        if to is not None:
+            changed |= self._push(self.edges, (node, action), to, m)
+            changed |= self._push(self.place_edges, (place, action), to, m)
+        key = (node, action)
+        pkey = (place, action)
+        if not signal and (key in self.signal or pkey in self.place_signal):
+            # a way that brought the signal and did not now: believed no more until it does again
+            for table, k in ((self.signal, key), (self.place_signal, pkey)):
+                if k in table and any(table[k]):
+                    table[k] = deque([False], maxlen=m)
+                    changed = True
+        if signal or key in self.signal:
+            changed |= self._push(self.signal, key, bool(signal), m)
+        if signal or pkey in self.place_signal:
+            changed |= self._push(self.place_signal, pkey, bool(signal), m)
+        if to is not None or pkey in self.place_signal:
+            self._tried.setdefault(place, set()).add(action)
+        if changed:
+            self._refresh(node, action)
+            for other in self._at.get(place, ()):
+                if other != node and not self._known(other, action):
+                    self._refresh(other, action)
+        if changed or changed_acts:
+            self._version += 1
+
+    def _refresh(self, node: int, action: str) -> None:
+        """Bring ``_into`` and ``_start_of`` up to what ``action`` from ``node`` is believed
+        to do now."""
+        key = (node, action)
+        for q in self._outs_of.pop(key, ()):
+            into = self._into[q]
+            del into[key]
+            if not into:
+                del self._into[q]
+        outs, seen = self._outcomes(node, action)
+        if outs:
+            total = len(outs)
+            counts: dict[int, int] = {}
+            for q in outs:
+                counts[q] = counts.get(q, 0) + 1
+            for q, n in counts.items():
+                self._into.setdefault(q, {})[key] = 1.0 - math.log(n / total)
+            self._outs_of[key] = tuple(counts)
+        share = sum(seen) / len(seen) if seen else 0.0
+        if share > 0:
+            self._start_of[key] = 1.0 - math.log(share)
+        else:
+            self._start_of.pop(key, None)
+
+    def _rebuild(self) -> None:
+        """``_into``, ``_start_of`` and ``_tried`` anew from the records."""
+        self._into, self._outs_of, self._start_of = {}, {}, {}
+        self._tried = {}
+        for place, a in list(self.place_edges) + list(self.place_signal):
+            self._tried.setdefault(place, set()).add(a)
+        for n, (_, _, place) in enumerate(self._entries):
+            for a in sorted(self._tried.get(place, ())):  # sorted: one order whatever the hashes
+                self._refresh(n, a)
+        for (n, a) in list(self.edges) + list(self.signal):
+            if (n, a) not in self._outs_of and (n, a) not in self._start_of:
+                self._refresh(n, a)
+        self._version += 1
+
+    @property
+    def knows_signal(self) -> bool:
+        """Whether some lived action brought the goal signal (and it was not forgotten)."""
+        return any(any(d) for d in self.signal.values())
+
+    def forget_signal(self) -> None:
+        """The goal moved: what brought the signal holds for the old goal only."""
+        if self.signal or self.place_signal:
+            self.signal.clear()
+            self.place_signal.clear()
+            self._rebuild()
+
+    def _known(self, node: int, action: str) -> bool:
+        return (node, action) in self.edges or (node, action) in self.signal
+
+    def _outcomes(self, node: int, action: str) -> tuple[deque | None, deque | None]:
+        """What ``action`` did from ``node``: its latest nodes and signal record, the entry's
+        own where it has one, else its place's."""
+        if self._known(node, action):
+            return self.edges.get((node, action)), self.signal.get((node, action))
+        place = self._entries[node][2]
+        return self.place_edges.get((place, action)), self.place_signal.get((place, action))
+
+    def _optimistic(self, node: int) -> bool:
+        """``optimism``: the node's place has an action never taken from it."""
+        return self.optimism > 0 and len(self._tried.get(self._entries[node][2], ())) < len(self._acts)
+
+    def _walk(self, needed: Iterable[int] | None) -> tuple[dict[int, float], float]:
+        """Dijkstra backward from the signal, as far as ``needed`` asks (None: everywhere);
+        the walk so far is kept until an edge changes. The entries of places with an action
+        never taken (``optimism``) start at ``1 + optimism`` without being listed, until the
+        walk gets that far: returns the costs found and that start (inf when listed)."""
+        state = self._cost
+        if state is None or state[0] != self._version:
+            dist: dict[int, float] = {}
+            for (p, _), c in self._start_of.items():
+                if c < dist.get(p, math.inf):
+                    dist[p] = c
+            heap = [(c, p) for p, c in dist.items()]
+            heapq.heapify(heap)
+            state = self._cost = [self._version, dist, heap, set(),
+                                  1.0 + self.optimism if self.optimism > 0 else math.inf]
+        _, dist, heap, done, implicit = state
+        into = self._into
+
+        def cost(n: int) -> float:
+            c = dist.get(n, math.inf)
+            return implicit if implicit < c and self._optimistic(n) else c
+
+        wanted = None if needed is None else [n for n in needed if n not in done]
+        bound = -math.inf  # below it, no cost asked for can be final yet
+        while True:
+            top = heap[0][0] if heap else math.inf
+            if wanted is not None and min(top, implicit) >= bound:
+                wanted = [n for n in wanted if cost(n) > min(top, implicit)]
+                if not wanted:
+                    break  # every cost asked for is at most what is left to walk: final
+                bound = min(cost(n) for n in wanted)
+            if implicit <= top:
+                if implicit == math.inf:
+                    break  # nothing left
+                # the walk reaches the optimistic start: list those entries now
+                for n in range(len(self._entries)):
+                    if n not in done and self._optimistic(n) and implicit < dist.get(n, math.inf):
+                        dist[n] = implicit
+                        heapq.heappush(heap, (implicit, n))
+                implicit = state[4] = math.inf
+                continue
+            c, p = heapq.heappop(heap)
+            if p in done:
+                continue
+            done.add(p)
+            for (q, _), step in into.get(p, {}).items():
+                nc = c + step
+                if nc < cost(q) - 1e-12:
+                    dist[q] = nc
+                    heapq.heappush(heap, (nc, q))
+        return dist, implicit
+
+    def costs(self) -> dict[int, float]:
+        """Backward from the signal: each node's cost in actions to the goal signal, by Dijkstra
+        over the outcomes lived (a step costs one action plus ``-log`` of how often it led
+        there; an edge that brought the signal a share ``s`` of its latest tries costs
+        ``1 - log s``; with ``optimism`` an entry of a place with an action never taken costs
+        ``1 + optimism``). Kept until an edge changes."""
+        return dict(self._walk(None)[0])
+
+    def expects_signal(self, node: int | None, action: str) -> bool:
+        """Whether ``action`` from ``node`` brought the goal signal among its latest outcomes."""
+        if node is None:
+            return False
+        _, seen = self._outcomes(node, action)
+        return bool(seen) and any(seen)
+
+    def best_action(self, node: int | None, actions: Iterable[str],
+                    allowed: Callable[[str], bool] | None = None) -> tuple[str, float] | None:
+        """The action from ``node`` whose lived outcomes are nearest the goal signal, and its
+        cost, counted as :meth:`costs` counts (so that the agent takes the action whose rare
+        outcome made a way look short, and its record then corrects it; an expectation over
+        the outcomes would choose another action and go round for ever); None when nothing
+        known from here leads towards the signal, nor (``optimism``) an action untried."""
+        if node is None:
+            return None
+        actions = tuple(actions)
+        needed: set[int] = set()
+        for a in actions:
+            outs, _ = self._outcomes(node, a)
+            if outs:
+                needed.update(outs)
+        dist, implicit = self._walk(needed)
+
+        def cost(n: int) -> float:
+            c = dist.get(n, math.inf)
+            return implicit if implicit < c and self._optimistic(n) else c
+
+        best: tuple[float, int, str] | None = None
+        for i, a in enumerate(actions):
+            if allowed is not None and not allowed(a):
+                continue
+            outs, seen = self._outcomes(node, a)
+            if not outs and not seen and self.optimism > 0:
+                value = 1.0 + self.optimism
+                if best is None or (value, i) < best[:2]:
+                    best = (value, i, a)
+                continue
+            hit = sum(seen) / len(seen) if seen else 0.0
+            if outs:  # as the costs are counted: the likeliest way on, at 1 - log p a step
+                n = len(outs)
+                exp = min(cost(q) - math.log(outs.count(q) / n) for q in set(outs))
+            else:
+                exp = math.inf
+            value = 1.0 + exp
+            if hit:  # it brought the signal that often: the rest as its outcomes say
+                rest = (1.0 - hit) * exp if hit < 1.0 else 0.0
+                value = min(1.0 - math.log(hit), 1.0 + rest)
+            if math.isinf(value):
+                continue
+            if best is None or (value, i) < best[:2]:
+                best = (value, i, a)
+        return None if best is None else (best[2], best[0])
+
+    def renumber(self, new_of: np.ndarray) -> dict[int, int]:
+        """The place graph forgot places: entries of forgotten places are dropped, the others
+        follow their places' new numbers. Returns old node -> new node."""
+        keep: dict[int, int] = {}
+        ids: dict[Entry, int] = {}
+        entries: list[Entry] = []
+        for n, (b, a, p) in enumerate(self._entries):
+            q = new_place(new_of, p)
+            if q is None:
+                continue
+            nb = None
+            if b is not None:
+                nb = new_place(new_of, b)
+                if nb is None:
+                    continue
+            key = (nb, a if nb is not None else None, q)
+            if key not in ids:
+                ids[key] = len(entries)
+                entries.append(key)
+            keep[n] = ids[key]
+        self._ids, self._entries = ids, entries
+        self._at = {}
+        for n, (_, _, p) in enumerate(entries):
+            self._at.setdefault(p, []).append(n)
+
+        def nodes(table: dict) -> dict:
+            out = {}
+            for (p, a), outs in table.items():
+                if p in keep:
+                    d = deque((keep[q] for q in outs if q in keep), maxlen=self.memory)
+                    if d:
+                        out[(keep[p], a)] = d
+            return out
+
+        def places(table: dict, of_nodes: bool) -> dict:
+            out = {}
+            for (p, a), outs in table.items():
+                q = new_place(new_of, p)
+                if q is None:
+                    continue
+                d = deque((keep[x] for x in outs if x in keep) if of_nodes else outs, maxlen=self.memory)
+                if d:
+                    out[(q, a)] = d
+            return out
+
+        self.edges = nodes(self.edges)
+        self.signal = {(keep[p], a): d for (p, a), d in self.signal.items() if p in keep}
+        self.place_edges = places(self.place_edges, True)
+        self.place_signal = places(self.place_signal, False)
+        self._rebuild()
+        return keep
