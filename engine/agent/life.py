@@ -255,6 +255,7 @@ class Agent:
         #: agent is at, and how many history steps in a row did not bring it closer
         self.history = HistoryGraph(optimism=self.config.place_optimism)
         self._entry: int | None = None
+        self._prev_step = None
         self._history_expects = False
         self._history_best = math.inf
         self._history_stale = 0
@@ -360,6 +361,7 @@ class Agent:
         """A trial begins: its first place is an entry of its own (nothing before it)."""
         assert self.scene is not None
         self._entry = self.history.node(None, None, self.planner.places.place_of(self.scene, create=False))
+        self._prev_step: tuple[int | None, str] | None = None  # (place, action) of the last step
         self._history_best = math.inf
         self._history_stale = 0
 
@@ -641,6 +643,12 @@ class Agent:
         place = self.planner.places.place_of(after, create=False)
         start = self.planner.places.place_of(before, create=False)
         entry = self.history.node(start, action, place)
+        if self._entry is None and start is not None:
+            # the scene before founded its place only now (a trial's new start): its entry
+            prev = self._prev_step
+            self._entry = (self.history.node(None, None, start) if prev is None
+                           else self.history.node(prev[0], prev[1], start))
+        self._prev_step = (start, action)
         if not self._was_on_goal:  # an action taken on the goal (an ended episode) says nothing
             key = (start, action)
             if start is not None and (on_goal or key in self._goal_edges):

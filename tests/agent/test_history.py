@@ -180,3 +180,21 @@ def test_the_actions_after_the_goal_teach_the_ways_back_onto_it_but_an_ended_epi
     # MiniGrid: the episode ends on the goal and holds still, so nothing is learned there
     on_goal, total = _records_on_goal(minigrid_world("MiniGrid-Empty-6x6-v0"))
     assert on_goal == 0 and total > 0
+
+
+def test_a_trials_first_step_from_a_start_never_seen_is_recorded_from_the_start_entry():
+    # the start scene founds its place only once the first action is remembered; that step
+    # was lost, so the next trial from the same start knew nothing of it and its optimism
+    # tried another way (grid maze seed 73, trial 5: 15 actions where trial 4 had taken 4)
+    from worlds import load_world
+
+    agent = Agent(load_world(str(ROOT / "examples" / "worlds" / "grid_maze.sbl")),
+                  config=AgentConfig(seed=73))
+    agent.start()
+    assert agent._entry is None  # no place yet for the first scene
+    first = agent.scene
+    rec = agent.cycle()
+    start = agent.planner.places.place_of(first, create=False)
+    assert start is not None
+    node = agent.history.node(None, None, start)  # the trial's start entry
+    assert (node, rec.action) in agent.history.edges
