@@ -50,9 +50,22 @@ class HistoryGraph:
     ``memory``: the latest outcomes kept per edge.
     """
 
-    def __init__(self, memory: int = 4, optimism: float = 0.0) -> None:
+    def __init__(self, memory: int = 4, optimism: float = 0.0, capacity: int | None = None,
+                 forget_share: float = 0.25) -> None:
         self.memory = memory
         self.optimism = optimism
+        #: the most entries kept (None: no bound). When a new entry would pass it, the
+        #: ``forget_share`` of them met longest ago are forgotten with their edges (never
+        #: one whose own record brought the signal), so that a life of any length costs the
+        #: same per step (issue 37); what is lost is the way through entries not met lately
+        self.capacity = capacity
+        self.forget_share = forget_share
+        self._last: list[int] = []  # the clock at each entry's latest visit
+        self._clock = 0
+        #: how many entries were forgotten so far
+        self.forgotten = 0
+        #: called with old node -> new node (the forgotten ones missing) after a forgetting
+        self.renumbered: list[Callable[[dict[int, int]], None]] = []
         self._acts: set[str] = set()
         self._ids: dict[Entry, int] = {}
         self._entries: list[Entry] = []
@@ -84,10 +97,16 @@ class HistoryGraph:
         if after is None:
             return None
         key = (before, action if before is not None else None, after)
+        self._clock += 1
         n = self._ids.get(key)
+        if n is None and self.capacity is not None and len(self._entries) >= self.capacity:
+            self._forget()
+        if n is not None:
+            self._last[n] = self._clock
         if n is None:
             n = self._ids[key] = len(self._entries)
             self._entries.append(key)
+            self._last.append(self._clock)
             self._at.setdefault(after, []).append(n)
             for a in sorted(self._tried.get(after, ())):  # its place's record stands in
                 self._refresh(n, a)
@@ -324,30 +343,36 @@ class HistoryGraph:
                 best = (value, i, a)
         return None if best is None else (best[2], best[0])
 
-    def renumber(self, new_of: np.ndarray) -> dict[int, int]:
-        """The place graph forgot places: entries of forgotten places are dropped, the others
-        follow their places' new numbers. Returns old node -> new node."""
+    def _forget(self) -> None:
+        """Forget the ``forget_share`` of the entries met longest ago (those whose own record
+        brought the signal aside), with every edge from or to them; the rest keep their order."""
+        keep_signal = {p for (p, _), d in self.signal.items() if any(d)}
+        n = len(self._entries)
+        drop_n = max(1, int(n * self.forget_share))
+        order = sorted((t, i) for i, t in enumerate(self._last) if i not in keep_signal)
+        drop = {i for _, i in order[:drop_n]}
         keep: dict[int, int] = {}
-        ids: dict[Entry, int] = {}
         entries: list[Entry] = []
-        for n, (b, a, p) in enumerate(self._entries):
-            q = new_place(new_of, p)
-            if q is None:
+        last: list[int] = []
+        for i, key in enumerate(self._entries):
+            if i in drop:
                 continue
-            nb = None
-            if b is not None:
-                nb = new_place(new_of, b)
-                if nb is None:
-                    continue
-            key = (nb, a if nb is not None else None, q)
-            if key not in ids:
-                ids[key] = len(entries)
-                entries.append(key)
-            keep[n] = ids[key]
-        self._ids, self._entries = ids, entries
+            keep[i] = len(entries)
+            entries.append(key)
+            last.append(self._last[i])
+        self._remap(keep, entries, last)
+        self.forgotten += len(drop)
+        for call in self.renumbered:
+            call(keep)
+
+    def _remap(self, keep: dict[int, int], entries: list[Entry], last: list[int]) -> None:
+        """The nodes renumbered (``keep``: old -> new, the others gone): the tables follow."""
+        self._entries = entries
+        self._last = last
+        self._ids = {key: i for i, key in enumerate(entries)}
         self._at = {}
-        for n, (_, _, p) in enumerate(entries):
-            self._at.setdefault(p, []).append(n)
+        for i, (_, _, p) in enumerate(entries):
+            self._at.setdefault(p, []).append(i)
 
         def nodes(table: dict) -> dict:
             out = {}
@@ -358,20 +383,35 @@ class HistoryGraph:
                         out[(keep[p], a)] = d
             return out
 
-        def places(table: dict, of_nodes: bool) -> dict:
-            out = {}
-            for (p, a), outs in table.items():
-                q = new_place(new_of, p)
-                if q is None:
-                    continue
-                d = deque((keep[x] for x in outs if x in keep) if of_nodes else outs, maxlen=self.memory)
-                if d:
-                    out[(q, a)] = d
-            return out
-
         self.edges = nodes(self.edges)
         self.signal = {(keep[p], a): d for (p, a), d in self.signal.items() if p in keep}
-        self.place_edges = places(self.place_edges, True)
-        self.place_signal = places(self.place_signal, False)
+        self.place_edges = {k: d for k, v in self.place_edges.items()
+                            if (d := deque((keep[q] for q in v if q in keep), maxlen=self.memory))}
         self._rebuild()
+
+    def renumber(self, new_of: np.ndarray) -> dict[int, int]:
+        """The place graph forgot places: entries of forgotten places are dropped, the others
+        follow their places' new numbers. Returns old node -> new node."""
+        keep: dict[int, int] = {}
+        entries: list[Entry] = []
+        last: list[int] = []
+        for n, (b, a, p) in enumerate(self._entries):
+            q = new_place(new_of, p)
+            if q is None:
+                continue
+            nb = None
+            if b is not None:
+                nb = new_place(new_of, b)
+                if nb is None:
+                    continue
+            keep[n] = len(entries)
+            entries.append((nb, a if nb is not None else None, q))
+            last.append(self._last[n])
+
+        def places(table: dict) -> dict:
+            return {(q, a): d for (p, a), d in table.items() if (q := new_place(new_of, p)) is not None}
+
+        self.place_edges = places(self.place_edges)
+        self.place_signal = places(self.place_signal)
+        self._remap(keep, entries, last)
         return keep

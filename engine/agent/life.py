@@ -253,7 +253,9 @@ class Agent:
         self._search_seen = 0
         #: places told apart by how they were entered (engine/agent/history.py): the node the
         #: agent is at, and how many history steps in a row did not bring it closer
-        self.history = HistoryGraph(optimism=self.config.place_optimism)
+        self.history = HistoryGraph(optimism=self.config.place_optimism,
+                                    capacity=self.config.plan.place_capacity)
+        self.history.renumbered.append(self._forgot_entries)
         self._entry: int | None = None
         self._prev_step = None
         self._history_expects = False
@@ -293,6 +295,10 @@ class Agent:
         if self._last_visit is not None and self._last_visit[0] is not None:
             self._last_visit = (new_place(new_of, self._last_visit[0]), self._last_visit[1])
         self.oscillation.reset()
+
+    def _forgot_entries(self, keep: dict[int, int]) -> None:
+        """The bounded entries forgot some (``keep``: old -> new): the agent's own follows."""
+        self._entry = keep.get(self._entry) if self._entry is not None else None
 
     def _renumber_entries(self, new_of: np.ndarray) -> None:
         keep = self.history.renumber(new_of)
@@ -642,13 +648,13 @@ class Agent:
         on_goal = self.body.goal
         place = self.planner.places.place_of(after, create=False)
         start = self.planner.places.place_of(before, create=False)
-        entry = self.history.node(start, action, place)
         if self._entry is None and start is not None:
             # the scene before founded its place only now (a trial's new start): its entry
             prev = self._prev_step
             self._entry = (self.history.node(None, None, start) if prev is None
                            else self.history.node(prev[0], prev[1], start))
         self._prev_step = (start, action)
+        entry = self.history.node(start, action, place)  # (a bounded graph may renumber _entry)
         if not self._was_on_goal:  # an action taken on the goal (an ended episode) says nothing
             key = (start, action)
             if start is not None and (on_goal or key in self._goal_edges):

@@ -198,3 +198,29 @@ def test_a_trials_first_step_from_a_start_never_seen_is_recorded_from_the_start_
     assert start is not None
     node = agent.history.node(None, None, start)  # the trial's start entry
     assert (node, rec.action) in agent.history.edges
+
+
+def test_a_bounded_graph_forgets_the_entries_met_longest_ago_but_not_the_ways_to_the_signal():
+    h = HistoryGraph(capacity=40)
+    seen: list[dict] = []
+    h.renumbered.append(seen.append)
+    end = _walk(h, 0, [("a", 1), ("x", 2)])  # the way to the signal, lived first
+    at = h.node(0, "a", 1)
+    rng = np.random.default_rng(3)
+    here = {"node": h.node(None, None, 5)}  # the walker's node follows a forgetting, as the agent's
+    h.renumbered.append(lambda keep: here.update(node=keep.get(here["node"])))
+    before = 5
+    for _ in range(400):  # a long wander far from it
+        action, place = "abc"[int(rng.integers(3))], int(rng.integers(5, 60))
+        nxt = h.node(before, action, place)
+        assert here["node"] is not None  # the latest entry is never the one met longest ago
+        h.record(here["node"], action, nxt, False)
+        here["node"], before = nxt, place
+    assert len(h) <= 40 and h.forgotten > 0 and seen
+    # the entry whose own record brought the signal is kept, renumbered, with its way
+    at = h.node(0, "a", 1)
+    assert h.expects_signal(at, "x") and h.best_action(at, ["x"]) == ("x", 1.0)
+    assert end is not None
+    kept = dict(h.costs())
+    h._rebuild()
+    assert h.costs() == kept
