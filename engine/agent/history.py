@@ -14,18 +14,17 @@ entries, 19 %.
 The edges are what each action did from each entry (the latest ``memory``
 outcomes), and the goal edges the (entry, action) pairs that brought the goal
 signal, with the share of their latest outcomes that did. :meth:`best_action` is
-the greedy step of a stochastic shortest path to the signal, over what was
-lived only: no optimism about actions never taken, so it answers only where the
-agent has been on its way to the goal before, and the agent's other planning
-takes over elsewhere. Nothing here reads more than the scenes' places, the
-actions and the goal signal (SPEC §3.1).
+the greedy step of a shortest path to the signal over what was lived, counted as
+the Dijkstra counts (each outcome at ``1 - log p``), with ``optimism`` for actions
+never taken from a place (the place graph's R-max). Nothing here reads more than
+the scenes' places, the actions and the goal signal (SPEC §3.1).
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-from collections import deque
+from collections import Counter, deque
 from collections.abc import Callable, Iterable
 
 import numpy as np
@@ -124,9 +123,9 @@ class HistoryGraph:
         if seen is None:
             table[key] = deque([value], maxlen=memory)
             return True
-        before = sorted(map(repr, seen)) if len(seen) == memory else None
+        before = Counter(seen) if len(seen) == memory else None
         seen.append(value)
-        return before is None or before != sorted(map(repr, seen))
+        return before is None or before != Counter(seen)
 
     def record(self, node: int, action: str, to: int | None, signal: bool) -> None:
         """``action`` from ``node`` led to ``to`` (None: a scene of no known place), with or
@@ -176,9 +175,7 @@ class HistoryGraph:
         outs, seen = self._outcomes(node, action)
         if outs:
             total = len(outs)
-            counts: dict[int, int] = {}
-            for q in outs:
-                counts[q] = counts.get(q, 0) + 1
+            counts = Counter(outs)
             for q, n in counts.items():
                 self._into.setdefault(q, {})[key] = 1.0 - math.log(n / total)
             self._outs_of[key] = tuple(counts)
@@ -248,8 +245,7 @@ class HistoryGraph:
         into = self._into
 
         def cost(n: int) -> float:
-            c = dist.get(n, math.inf)
-            return implicit if implicit < c and self._optimistic(n) else c
+            return self._cost_of(n, dist, implicit)
 
         wanted = None if needed is None else [n for n in needed if n not in done]
         bound = -math.inf  # below it, no cost asked for can be final yet
@@ -280,6 +276,11 @@ class HistoryGraph:
                     dist[q] = nc
                     heapq.heappush(heap, (nc, q))
         return dist, implicit
+
+    def _cost_of(self, n: int, dist: dict[int, float], implicit: float) -> float:
+        """A node's cost as the walk so far has it (``implicit``: the unlisted optimistic start)."""
+        c = dist.get(n, math.inf)
+        return implicit if implicit < c and self._optimistic(n) else c
 
     def costs(self) -> dict[int, float]:
         """Backward from the signal: each node's cost in actions to the goal signal, by Dijkstra
@@ -314,8 +315,7 @@ class HistoryGraph:
         dist, implicit = self._walk(needed)
 
         def cost(n: int) -> float:
-            c = dist.get(n, math.inf)
-            return implicit if implicit < c and self._optimistic(n) else c
+            return self._cost_of(n, dist, implicit)
 
         best: tuple[float, int, str] | None = None
         for i, a in enumerate(actions):

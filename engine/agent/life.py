@@ -301,8 +301,8 @@ class Agent:
         self._entry = keep.get(self._entry) if self._entry is not None else None
 
     def _renumber_entries(self, new_of: np.ndarray) -> None:
-        keep = self.history.renumber(new_of)
-        self._entry = keep.get(self._entry) if self._entry is not None else None
+        """The place graph forgot places: the entries follow, and the agent's own with them."""
+        self._forgot_entries(self.history.renumber(new_of))
 
     def _declared_span(self, obj: str, attr: str) -> float | None:
         """The span a tolerance scales to: the config's width and height, else the body's."""

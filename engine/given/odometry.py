@@ -46,7 +46,7 @@ class OdometryConfig(AgentConfig):
         """An agent's settings with homing settings added (the defaults when None)."""
         base = config or AgentConfig()
         own = {f.name: getattr(base, f.name) for f in fields(AgentConfig)}
-        own["history"] = getattr(base, "history", False) if isinstance(base, OdometryConfig) else False
+        own["history"] = base.history if isinstance(base, OdometryConfig) else False
         return cls(**own, homing=homing or getattr(base, "homing", None) or HomingConfig())
 
 
