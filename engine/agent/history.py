@@ -243,38 +243,54 @@ class HistoryGraph:
                                   1.0 + self.optimism if self.optimism > 0 else math.inf]
         _, dist, heap, done, implicit = state
         into = self._into
+        # the hot loop (a walk may settle every entry): what cost(n) asks, inlined
+        inf = math.inf
+        get = dist.get
+        entries = self._entries
+        tried = self._tried
+        nacts = len(self._acts)
+        hopeful = self.optimism > 0
+        pop, push = heapq.heappop, heapq.heappush
 
         def cost(n: int) -> float:
             return self._cost_of(n, dist, implicit)
 
         wanted = None if needed is None else [n for n in needed if n not in done]
-        bound = -math.inf  # below it, no cost asked for can be final yet
+        bound = -inf  # below it, no cost asked for can be final yet
         while True:
-            top = heap[0][0] if heap else math.inf
+            top = heap[0][0] if heap else inf
             if wanted is not None and min(top, implicit) >= bound:
                 wanted = [n for n in wanted if cost(n) > min(top, implicit)]
                 if not wanted:
                     break  # every cost asked for is at most what is left to walk: final
                 bound = min(cost(n) for n in wanted)
             if implicit <= top:
-                if implicit == math.inf:
+                if implicit == inf:
                     break  # nothing left
                 # the walk reaches the optimistic start: list those entries now
-                for n in range(len(self._entries)):
-                    if n not in done and self._optimistic(n) and implicit < dist.get(n, math.inf):
+                for n in range(len(entries)):
+                    if n not in done and self._optimistic(n) and implicit < get(n, inf):
                         dist[n] = implicit
-                        heapq.heappush(heap, (implicit, n))
-                implicit = state[4] = math.inf
+                        push(heap, (implicit, n))
+                implicit = state[4] = inf
                 continue
-            c, p = heapq.heappop(heap)
-            if p in done:
-                continue
-            done.add(p)
-            for (q, _), step in into.get(p, {}).items():
-                nc = c + step
-                if nc < cost(q) - 1e-12:
-                    dist[q] = nc
-                    heapq.heappush(heap, (nc, q))
+            # settle entries until one of the checks above is due (the heap's top at the
+            # bound or the optimistic start): the same walk as one entry a turn
+            limit = min(implicit, bound) if wanted is not None else implicit
+            while heap and heap[0][0] < limit:
+                c, p = pop(heap)
+                if p in done:
+                    continue
+                done.add(p)
+                for (q, _), step in into.get(p, {}).items():
+                    nc = c + step
+                    dq = get(q, inf)
+                    if (implicit < dq and hopeful
+                            and len(tried.get(entries[q][2], ())) < nacts):
+                        dq = implicit
+                    if nc < dq - 1e-12:
+                        dist[q] = nc
+                        push(heap, (nc, q))
         return dist, implicit
 
     def _cost_of(self, n: int, dist: dict[int, float], implicit: float) -> float:
