@@ -30,7 +30,6 @@ import math
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from itertools import product
 from typing import Any
 
 import numpy as np
@@ -540,7 +539,7 @@ class Agent:
             untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]
             if untried:  # the edge of the known world: step off it
                 return untried[int(self.rng.integers(len(untried)))]
-        frontier = {p for (p, a) in product(range(len(pg)), actions) if (p, a) not in pg.edges}
+        frontier = pg.untried(actions)
         targets = {p for p in range(len(pg)) if p not in self._searched} | frontier
         if not targets:
             return None

@@ -128,6 +128,8 @@ class PlaceGraph:
     _into_unreliability: float | None = None
     _tried: list = field(default_factory=list)
     _acts: set = field(default_factory=set)
+    #: ``untried``'s answer: [actions, ``forgotten`` then, places then, the places]
+    _untried: list | None = None
     # ---- a bounded memory (issue 37: a life of any length keeps time per step bounded)
     #: the most places kept (None: no bound). When a transition would pass it, the places
     #: visited longest ago are forgotten, ``forget_share`` of the capacity at once (the
@@ -421,11 +423,33 @@ class PlaceGraph:
         seen.append((q, bool(idle)))
         old = self.edges.get((p, action))
         new = self.edges[(p, action)] = Counter(q2 for q2, _ in seen)
-        self._relink((p, action), old, new)
         self.visits[q] += 1
         self._last[p] = self._last[q] = self._clock
-        self._version += 1
+        if new != old:  # the costs read only the counts: the same counts, the same costs
+            self._relink((p, action), old, new)
+            self._version += 1
+        if old is None and self._untried is not None:
+            acts, _, _, places = self._untried
+            if p in places and all((p, a) in self.edges for a in acts):
+                places.discard(p)
         return p, q
+
+    def untried(self, actions: Iterable[str]) -> set[int]:
+        """The places some of ``actions`` was never taken from (the edge of the known
+        world), kept as edges and places are added (the set itself: do not change it)."""
+        acts = tuple(actions)
+        c = self._untried
+        edges = self.edges
+        if c is None or c[0] != acts or c[1] != self.forgotten:
+            places = {p for p in range(len(self)) if any((p, a) not in edges for a in acts)}
+            self._untried = [acts, self.forgotten, len(self), places]
+            return places
+        _, _, n, places = c
+        for p in range(n, len(self)):  # places made since
+            if any((p, a) not in edges for a in acts):
+                places.add(p)
+        c[2] = len(self)
+        return places
 
     def _relink(self, edge: tuple[int, str], old: Counter | None, new: Counter) -> None:
         """Keep the reversed edges (``_likely``'s) as ``edges`` now are, one edge having changed."""
@@ -738,6 +762,12 @@ class _Backward:
         pop, push, get = heapq.heappop, heapq.heappush, dist.get
         inf = math.inf
         while heap:
+            if left is not None:
+                # a cost at most the heap's top is final already (every step costs at least 1)
+                top = heap[0][0]
+                left = {q for q in left if get(q, inf) > top}
+                if not left:
+                    break
             c, q = pop(heap)
             if c > get(q, inf):
                 continue
