@@ -141,8 +141,9 @@ def _check_fields(settings: dict, key: str, cls: type) -> None:
     for name, value in given.items():
         f = known.get(name)
         default = getattr(cls(), name, None) if f is not None else None
-        optional = f is not None and default is None and "int" in str(f.type)  # max_causes
-        if optional and (value is None or (isinstance(value, int) and not isinstance(value, bool))):
+        optional = f is not None and default is None and ("int" in str(f.type) or "float" in str(f.type))
+        number = (int, float) if optional and "float" in str(f.type) else int  # width; max_causes
+        if optional and (value is None or (isinstance(value, number) and not isinstance(value, bool))):
             continue
         if f is None or not isinstance(default, (bool, int, float, str)):
             raise ValueError(f"{key}: no setting named '{name}' ({', '.join(sorted(known))})")

@@ -40,3 +40,13 @@ def test_run_one_gives_the_learner_fields_over_the_agents_own(monkeypatch):
     assert made and made[0].fail_limit == 7
     # the agent's own fields stay (one pair per surprise, exact comparisons in a scripted world)
     assert made[0].max_causes == 1 and made[0].tolerances["x"] == 0
+
+
+def test_an_optional_number_setting_takes_a_number_or_null():
+    """PlanConfig's width and height are ``float | None`` (None: scale by what the world
+    declares): a variant may set them to a number or back to null, not to a string."""
+    got = variants('{"a": {"plan": {"width": 160, "height": 120.0}}, "b": {"plan": {"width": null}}}')
+    assert got["a"] == {"plan": {"width": 160, "height": 120.0}}
+    assert got["b"] == {"plan": {"width": None}}
+    with pytest.raises(argparse.ArgumentTypeError, match="width"):
+        variants('{"x": {"plan": {"width": "160"}}}')
