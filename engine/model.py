@@ -46,6 +46,11 @@ COMPILE_AFTER = 8
 PURGED_KEPT = 200
 #: the engine's scenes are collected once the store holds this many more than it kept last time
 SCENE_SLACK = 256
+#: the compiled functions of clauses and atoms are kept for reuse; once they number more than
+#: ``FN_SLACK`` plus ``FN_PER_RULE`` per rule of the store, they are let go (a rule keeps its
+#: own, the rest are compiled again when next asked): a life of any length keeps them bounded
+FN_SLACK = 1024
+FN_PER_RULE = 2
 #: the names the engine gives the scenes it stores (``t{step}``, ``t{step}_{k}``); only these
 #: are ever dropped, a scene a user or a world named stays
 ENGINE_SCENE = re.compile(r"t\d+(?:_\d+)?")
@@ -657,7 +662,25 @@ class Model:
         """Lineage edges in the order they were made."""
         return sorted(self.lineage.edges(data=True), key=lambda e: e[2].get("n", 0))
 
+    def _fn_count(self) -> int:
+        return (len(self._stem_fns) + len(self._cond_fns) + len(self._pred_fns) + len(self._atom_fns)
+                + len(self._change_fns) + len(self._plain_atoms))
+
+    def _trim_fns(self) -> None:
+        """Let the kept compiled functions go when there are more than ``FN_SLACK`` plus
+        ``FN_PER_RULE`` a rule (issue 37: the clauses of a long life's rules, most of them long
+        purged, were all kept). The rules keep theirs and the plans theirs; functions are pure,
+        so what is compiled again answers as before."""
+        if self._fn_count() > FN_SLACK + FN_PER_RULE * len(self._rules):
+            self._stem_fns.clear()
+            self._cond_fns.clear()
+            self._pred_fns.clear()
+            self._atom_fns.clear()
+            self._change_fns.clear()
+            self._plain_atoms.clear()
+
     def _compile(self, rs: RuleState) -> None:
+        self._trim_fns()
         phi = rs.phi
         rs._neg = isinstance(phi, Not)
         if phi is None:

@@ -114,3 +114,26 @@ def test_a_long_run_keeps_its_latest_trials_in_memory_and_every_trial_in_trials_
     assert res.summary["trials"] == res_all.summary["trials"] == n
     assert res.summary["trials reached"] == sum(t.reached for t in whole.trials)
     assert not [p for p in (tmp_path / "kept").iterdir() if p.name.startswith(".")]  # no temporary left
+
+
+def test_the_compiled_functions_kept_are_bounded_and_letting_them_go_changes_nothing(monkeypatch):
+    # the clauses of every rule a long life made, most of them long purged, were compiled and
+    # kept for ever (the arena's soak: RSS 2.7 MB higher every 2,000 steps); past
+    # FN_SLACK plus FN_PER_RULE a rule they are let go, and the life is the same, run for run
+    kept, _ = _corridor(1500)
+    monkeypatch.setattr(M, "FN_SLACK", 8)  # let them go all the time
+    monkeypatch.setattr(M, "FN_PER_RULE", 0)
+    seen: list[tuple[int, int, int]] = []
+    real = M.Model._trim_fns
+
+    def spy(self):
+        before = self._fn_count()
+        real(self)
+        seen.append((before, self._fn_count(), 8))
+
+    monkeypatch.setattr(M.Model, "_trim_fns", spy)
+    trimmed, _ = _corridor(1500)
+    assert any(after < before for before, after, _ in seen)  # they were let go, often
+    assert all(after <= limit for _, after, limit in seen)
+    assert trimmed.learner.dumps() == kept.learner.dumps()
+    assert [t.actions for t in trimmed.trials] == [t.actions for t in kept.trials]
