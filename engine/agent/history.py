@@ -50,9 +50,21 @@ class HistoryGraph:
     """
 
     def __init__(self, memory: int = 4, optimism: float = 0.0, capacity: int | None = None,
-                 forget_share: float = 0.25) -> None:
+                 forget_share: float = 0.25,
+                 similar: Callable[[int], tuple[tuple[int, float], ...]] | None = None,
+                 similar_radius: float = 0.0, untried_radius: float = 0.0) -> None:
         self.memory = memory
         self.optimism = optimism
+        #: place -> the known places it was founded near, with their distances (nearest
+        #: first; the place graph's ``similar``): where neither an entry nor its place has a
+        #: record of an action, that of the first of them within ``similar_radius`` that has
+        #: one stands in, and an action is untried (``optimism``) only where none of them
+        #: within ``untried_radius`` took it either. None: no such back-off
+        self.similar = similar
+        self.similar_radius = similar_radius
+        self.untried_radius = untried_radius
+        self._backed: dict[int, set[int]] = {}  # place -> the places that back off to it
+        self._linked: set[int] = set()  # the places whose ``similar`` is in ``_backed``
         #: the most entries kept (None: no bound). When a new entry would pass it, the
         #: ``forget_share`` of them met longest ago are forgotten with their edges (never
         #: one whose own record brought the signal), so that a life of any length costs the
@@ -107,11 +119,45 @@ class HistoryGraph:
             self._entries.append(key)
             self._last.append(self._clock)
             self._at.setdefault(after, []).append(n)
-            for a in sorted(self._tried.get(after, ())):  # its place's record stands in
+            self._link(after)
+            known = self._tried_near(after)
+            for a in sorted(known):  # its place's record stands in (or a similar place's)
                 self._refresh(n, a)
-            if self._tried.get(after):
+            if known:
                 self._version += 1
         return n
+
+    def _sim(self, place: int) -> list[int]:
+        """The places whose record stands in for ``place``'s, nearest first."""
+        if self.similar is None:
+            return []
+        return [q for q, d in self.similar(place) if d <= self.similar_radius]
+
+    def _near_untried(self, place: int) -> list[int]:
+        """The places whose tried actions count as ``place``'s for ``optimism``."""
+        if self.similar is None:
+            return []
+        return [q for q, d in self.similar(place) if d <= self.untried_radius]
+
+    def _link(self, place: int) -> None:
+        """``_backed`` told of the places ``place`` backs off to (once)."""
+        if place in self._linked:
+            return
+        self._linked.add(place)
+        for q in self._sim(place):
+            self._backed.setdefault(q, set()).add(place)
+
+    def _tried_near(self, place: int, near: list[int] | None = None) -> set[str]:
+        """The actions taken from ``place`` or from a place of ``near`` (default: those it
+        backs off to)."""
+        tried = self._tried.get(place, set())
+        near = self._sim(place) if near is None else near
+        if not near:
+            return tried
+        out = set(tried)
+        for q in near:
+            out |= self._tried.get(q, set())
+        return out
 
     def entry(self, node: int) -> Entry:
         return self._entries[node]
@@ -160,6 +206,12 @@ class HistoryGraph:
             for other in self._at.get(place, ()):
                 if other != node and not self._known(other, action):
                     self._refresh(other, action)
+            for p in sorted(self._backed.get(place, ())):  # the places that back off to it
+                if (p, action) in self.place_edges or (p, action) in self.place_signal:
+                    continue
+                for other in self._at.get(p, ()):
+                    if not self._known(other, action):
+                        self._refresh(other, action)
         if changed or changed_acts:
             self._version += 1
 
@@ -191,8 +243,11 @@ class HistoryGraph:
         self._tried = {}
         for place, a in list(self.place_edges) + list(self.place_signal):
             self._tried.setdefault(place, set()).add(a)
+        self._backed, self._linked = {}, set()
+        for place in self._at:
+            self._link(place)
         for n, (_, _, place) in enumerate(self._entries):
-            for a in sorted(self._tried.get(place, ())):  # sorted: one order whatever the hashes
+            for a in sorted(self._tried_near(place)):  # sorted: one order whatever the hashes
                 self._refresh(n, a)
         for (n, a) in list(self.edges) + list(self.signal):
             if (n, a) not in self._outs_of and (n, a) not in self._start_of:
@@ -220,11 +275,24 @@ class HistoryGraph:
         if self._known(node, action):
             return self.edges.get((node, action)), self.signal.get((node, action))
         place = self._entries[node][2]
-        return self.place_edges.get((place, action)), self.place_signal.get((place, action))
+        key = (place, action)
+        if key not in self.place_edges and key not in self.place_signal:
+            for q in self._sim(place):  # a similar place's record stands in
+                if (q, action) in self.place_edges or (q, action) in self.place_signal:
+                    key = (q, action)
+                    break
+        return self.place_edges.get(key), self.place_signal.get(key)
 
     def _optimistic(self, node: int) -> bool:
-        """``optimism``: the node's place has an action never taken from it."""
-        return self.optimism > 0 and len(self._tried.get(self._entries[node][2], ())) < len(self._acts)
+        """``optimism``: the node's place has an action never taken from it (nor from a place
+        it backs off to)."""
+        return self.optimism > 0 and self._hopeful(self._entries[node][2])
+
+    def _hopeful(self, place: int) -> bool:
+        n = len(self._acts)
+        if len(self._tried.get(place, ())) >= n:
+            return False
+        return self.untried_radius <= 0 or len(self._tried_near(place, self._near_untried(place))) < n
 
     def _walk(self, needed: Iterable[int] | None) -> tuple[dict[int, float], float]:
         """Dijkstra backward from the signal, as far as ``needed`` asks (None: everywhere);
@@ -250,6 +318,7 @@ class HistoryGraph:
         tried = self._tried
         nacts = len(self._acts)
         hopeful = self.optimism > 0
+        backoff = self.similar is not None and self.untried_radius > 0  # else the test above
         pop, push = heapq.heappop, heapq.heappush
 
         def cost(n: int) -> float:
@@ -286,7 +355,8 @@ class HistoryGraph:
                     nc = c + step
                     dq = get(q, inf)
                     if (implicit < dq and hopeful
-                            and len(tried.get(entries[q][2], ())) < nacts):
+                            and len(tried.get(entries[q][2], ())) < nacts
+                            and (not backoff or self._hopeful(entries[q][2]))):
                         dq = implicit
                     if nc < dq - 1e-12:
                         dist[q] = nc

@@ -98,7 +98,14 @@ class AgentConfig:
     step is the one the entries' record says leads there soonest (with ``place_optimism``
     for actions never taken from a place), ahead of the place graph and the rules;
     ``history_patience`` such steps in a row that do not bring its cost down are an
-    oscillation, broken by one exploratory action.
+    oscillation, broken by one exploratory action; ``history_similar``, in a world whose
+    sensors declare their percepts measured (noisy): where neither an entry nor its place
+    has a record of an action, that of a place within this many ``place_radius`` of the
+    place's first scene (one known when the place was founded, the nearest with a record)
+    stands in (0: off), so that a view the noise moved a little off a known one is not a
+    place of which nothing is known; ``history_untried`` (0, off, by default): likewise an
+    action counts as untried (``place_optimism``) only where no place within this many
+    ``place_radius`` took it.
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -124,11 +131,17 @@ class AgentConfig:
     doubt_edges: bool = True
     history: bool = True
     history_patience: int = 12
+    history_similar: float = 3.0
+    history_untried: float = 0.0
     streams: str = "one"
 
     def __post_init__(self) -> None:
         if self.streams not in STREAMS:
             raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
+        for name in ("history_similar", "history_untried"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 <= v < math.inf):
+                raise ValueError(f"{name} must be a finite number of at least 0, not {v!r}")
         if not isinstance(self.search_patience, int) or self.search_patience < 0:
             raise ValueError(f"search_patience must be a whole number of at least 0, not {self.search_patience!r}")
 
@@ -252,8 +265,16 @@ class Agent:
         self._search_seen = 0
         #: places told apart by how they were entered (engine/agent/history.py): the node the
         #: agent is at, and how many history steps in a row did not bring it closer
+        similar = None
+        r = self.config.plan.place_radius
+        reach = max(self.config.history_similar, self.config.history_untried) * r
+        if self.config.history and reach > 0 and self.body.measured:  # noise: measured percepts
+            self.planner.places.similar_radius = reach
+            similar = lambda p: self.planner.places.similar[p]
         self.history = HistoryGraph(optimism=self.config.place_optimism,
-                                    capacity=self.config.plan.place_capacity)
+                                    capacity=self.config.plan.place_capacity, similar=similar,
+                                    similar_radius=self.config.history_similar * r,
+                                    untried_radius=self.config.history_untried * r)
         self.history.renumbered.append(self._forgot_entries)
         self._entry: int | None = None
         self._prev_step = None

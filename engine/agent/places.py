@@ -145,6 +145,12 @@ class PlaceGraph:
     _clock: int = 0
     #: how many places were forgotten so far
     forgotten: int = 0
+    #: for each place, the places known when it was founded whose first scene lies within
+    #: ``similar_radius`` of its own, with the distances (nearest first, at most 3): where the noise of a world
+    #: founds a new place for a view a little off a known one, what was done from the known
+    #: one stands in (engine/agent/history.py); 0: none kept
+    similar_radius: float = 0.0
+    similar: list = field(default_factory=list)
 
     def __len__(self) -> int:
         return self._present.shape[0]
@@ -346,6 +352,11 @@ class PlaceGraph:
             return int(d.argmin())
         if not create:
             return None
+        if self.similar_radius > 0 and d.size:
+            near = np.argsort(d, kind="stable")[:3]
+            self.similar.append(tuple((int(i), float(d[i])) for i in near if d[i] <= self.similar_radius))
+        else:
+            self.similar.append(())
         present, vals = self.vector(scene)
         m = len(self.objects)
         n = len(self)
@@ -393,6 +404,8 @@ class PlaceGraph:
         else:
             self._scaled = None
         self.visits = [self.visits[p] for p in kept]
+        self.similar = [tuple((int(new_of[q]), d) for q, d in self.similar[p] if new_of[q] >= 0)
+                        for p in kept]
         self._last = [self._last[p] for p in kept]
 
         edges, recent = {}, {}

@@ -100,6 +100,44 @@ def test_optimism_values_an_action_never_taken_from_a_place():
     assert h.best_action(far, ["x", "z"]) == ("z", 7.0)  # nothing known leads on: try "z"
 
 
+def test_a_place_founded_near_a_known_one_takes_its_record_where_it_has_none():
+    # the arena's noise founds a new place for a view a little off a known one (place 4
+    # here, 0.2 from place 1, 0.5 from place 3): where neither the entry nor the place has a
+    # record of an action, the nearest similar place's within ``similar_radius`` stands in
+    near = {4: ((1, 0.2), (3, 0.5))}
+    h = HistoryGraph(similar=lambda p: near.get(p, ()), similar_radius=0.36)
+    _walk(h, 0, [("a", 1), ("x", 9)])
+    _walk(h, 2, [("b", 3), ("y", 9)])
+    new = h.node(7, "c", 4)
+    assert h.best_action(new, ["x", "y"]) == ("x", 1.0)  # place 1's record, not place 3's
+    assert h.expects_signal(new, "x") and not h.expects_signal(new, "y")
+    # place 4's own record, once it has one, speaks for it (and place 1's no more)
+    h.record(new, "x", h.node(4, "x", 8), False)
+    assert h.best_action(new, ["x"]) is None
+    other = h.node(5, "d", 4)
+    assert not h.expects_signal(other, "x")
+    # beyond the radius a similar place says nothing
+    far = HistoryGraph(similar=lambda p: near.get(p, ()), similar_radius=0.1)
+    _walk(far, 0, [("a", 1), ("x", 9)])
+    assert far.best_action(far.node(7, "c", 4), ["x", "y"]) is None
+
+
+def test_an_action_taken_from_a_near_place_is_not_untried():
+    # optimism (R-max) values an action never taken from a place; a place founded near a
+    # known one (within ``untried_radius``) counts that place's actions as tried, so that
+    # noise does not make every view new again
+    near = {5: ((1, 0.3),)}
+    for radius, untried in ((0.0, True), (0.36, False), (0.2, True)):
+        h = HistoryGraph(optimism=6.0, similar=lambda p: near.get(p, ()), untried_radius=radius)
+        _walk(h, 0, [("a", 1), ("x", 9)])
+        at = h.node(0, "a", 1)
+        for a in ("a", "z"):  # place 1 has tried every action known: "a", "x" and "z"
+            h.record(at, a, h.node(1, a, 6), False)
+        fresh = h.node(None, None, 5)
+        assert h._optimistic(fresh) is untried, radius
+        assert (fresh in h.costs()) is untried, radius
+
+
 def test_forgotten_places_take_their_entries_with_them():
     h = HistoryGraph()
     _walk(h, 0, [("a", 1), ("x", 2)])
@@ -134,8 +172,13 @@ def test_the_costs_kept_as_records_change_are_those_computed_afresh():
     # the graph keeps what its Dijkstra walks as each record changes (issue 37: time per step
     # bounded); a rebuild from the records must give the same costs, bit for bit
     rng = np.random.default_rng(7)
-    for optimism in (0.0, 6.0):
-        h = HistoryGraph(optimism=optimism)
+    near = {p: tuple((int(q), 0.1 * (1 + k)) for k, q in enumerate(rng.choice(p, min(p, 3), replace=False)))
+            for p in range(1, 12)}
+    def similar_of(p):
+        return near.get(p, ())
+
+    for optimism, similar in ((0.0, None), (6.0, None), (6.0, similar_of), (0.0, similar_of)):
+        h = HistoryGraph(optimism=optimism, similar=similar, similar_radius=0.25, untried_radius=0.35)
         node = h.node(None, None, 0)
         before = 0
         for step in range(600):
@@ -224,3 +267,24 @@ def test_a_bounded_graph_forgets_the_entries_met_longest_ago_but_not_the_ways_to
     kept = dict(h.costs())
     h._rebuild()
     assert h.costs() == kept
+
+
+def test_similar_places_back_off_only_where_the_sensors_measure():
+    # the back-off is for a world whose noise founds near places (the arena declares its
+    # percepts measured); in a symbolic world a view a little off another is another view
+    from engine.experiments import run
+    from worlds import load_world
+
+    arena = load_world(None)
+    agent = Agent(arena, config=AgentConfig(seed=1))
+    run(agent, arena, steps=60)
+    assert agent.history.similar is not None
+    assert any(agent.planner.places.similar)
+    radius = agent.config.history_similar * agent.config.plan.place_radius
+    assert all(d <= radius for near in agent.planner.places.similar for _, d in near)
+    grid = load_world(str(ROOT / "examples" / "worlds" / "grid_maze.sbl"))
+    assert Agent(grid, config=AgentConfig(seed=1)).history.similar is None
+    off = Agent(load_world(None), config=AgentConfig(seed=1, history_similar=0))
+    assert off.history.similar is None
+    with pytest.raises(ValueError, match="history_similar"):
+        AgentConfig(history_similar=-1)

@@ -144,3 +144,21 @@ def test_goal_places_are_kept_even_past_the_capacity():
     for i in range(6):
         pg.add(scene(i), "go", scene(i + 1))
     assert len(pg) == 7 and pg.forgotten == 0
+
+
+def test_the_similar_places_follow_a_forgetting():
+    # each place keeps the known places it was founded near (engine/agent/history.py backs off
+    # to them); a forgetting drops the forgotten ones and renumbers the rest
+    pg = PlaceGraph(radius=0.01, similar_radius=10.0)
+    for a, b in zip(range(7), range(1, 8)):
+        pg.add(scene(a), "go", scene(b))
+    assert len(pg.similar) == len(pg) and pg.similar[0] == ()
+    assert all(q < p and d <= 10.0 for p, near in enumerate(pg.similar) for q, d in near)
+    before = list(pg.similar)
+    pg.capacity, pg.forget_share = len(pg), 0.3
+    new_of = pg.forget()
+    assert len(pg.similar) == len(pg)
+    for old, near in enumerate(before):
+        if new_of[old] >= 0:
+            want = tuple((int(new_of[q]), d) for q, d in near if new_of[q] >= 0)
+            assert pg.similar[new_of[old]] == want
