@@ -672,12 +672,12 @@ class Model:
         purged, were all kept). The rules keep theirs and the plans theirs; functions are pure,
         so what is compiled again answers as before."""
         if self._fn_count() > FN_SLACK + FN_PER_RULE * len(self._rules):
-            self._stem_fns.clear()
-            self._cond_fns.clear()
-            self._pred_fns.clear()
-            self._atom_fns.clear()
-            self._change_fns.clear()
-            self._plain_atoms.clear()
+            self._clear_fns()
+
+    def _clear_fns(self) -> None:
+        for kept in (self._stem_fns, self._cond_fns, self._pred_fns, self._atom_fns,
+                     self._change_fns, self._plain_atoms):
+            kept.clear()
 
     def _compile(self, rs: RuleState) -> None:
         self._trim_fns()
@@ -797,12 +797,7 @@ class Model:
     def set_tolerances(self, tol: Tolerances) -> None:
         """Change the tolerances and recompile every rule with them."""
         self.tol = tol
-        self._stem_fns.clear()
-        self._cond_fns.clear()
-        self._pred_fns.clear()
-        self._atom_fns.clear()
-        self._change_fns.clear()
-        self._plain_atoms.clear()
+        self._clear_fns()
         self._plans.clear()
         self._blocks.clear()
         for rs in self._rules.values():
