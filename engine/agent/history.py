@@ -127,17 +127,16 @@ class HistoryGraph:
                 self._version += 1
         return n
 
-    def _sim(self, place: int) -> list[int]:
-        """The places whose record stands in for ``place``'s, nearest first."""
+    def _near(self, place: int, radius: float) -> list[int]:
+        """The places ``place`` was founded within ``radius`` of, nearest first (``similar``
+        within ``similar_radius``: those whose record stands in for its own; within
+        ``untried_radius``: those whose tried actions count as its own for ``optimism``)."""
         if self.similar is None:
             return []
-        return [q for q, d in self.similar(place) if d <= self.similar_radius]
+        return [q for q, d in self.similar(place) if d <= radius]
 
-    def _near_untried(self, place: int) -> list[int]:
-        """The places whose tried actions count as ``place``'s for ``optimism``."""
-        if self.similar is None:
-            return []
-        return [q for q, d in self.similar(place) if d <= self.untried_radius]
+    def _sim(self, place: int) -> list[int]:
+        return self._near(place, self.similar_radius)
 
     def _link(self, place: int) -> None:
         """``_backed`` told of the places ``place`` backs off to (once)."""
@@ -292,7 +291,8 @@ class HistoryGraph:
         n = len(self._acts)
         if len(self._tried.get(place, ())) >= n:
             return False
-        return self.untried_radius <= 0 or len(self._tried_near(place, self._near_untried(place))) < n
+        return (self.untried_radius <= 0
+                or len(self._tried_near(place, self._near(place, self.untried_radius))) < n)
 
     def _walk(self, needed: Iterable[int] | None) -> tuple[dict[int, float], float]:
         """Dijkstra backward from the signal, as far as ``needed`` asks (None: everywhere);
@@ -318,7 +318,7 @@ class HistoryGraph:
         tried = self._tried
         nacts = len(self._acts)
         hopeful = self.optimism > 0
-        backoff = self.similar is not None and self.untried_radius > 0  # else the test above
+        backoff = self.similar is not None and self.untried_radius > 0  # else tried alone
         pop, push = heapq.heappop, heapq.heappush
 
         def cost(n: int) -> float:
@@ -354,9 +354,9 @@ class HistoryGraph:
                 for (q, _), step in into.get(p, {}).items():
                     nc = c + step
                     dq = get(q, inf)
-                    if (implicit < dq and hopeful
-                            and len(tried.get(entries[q][2], ())) < nacts
-                            and (not backoff or self._hopeful(entries[q][2]))):
+                    if implicit < dq and hopeful and (
+                            self._hopeful(entries[q][2]) if backoff
+                            else len(tried.get(entries[q][2], ())) < nacts):
                         dq = implicit
                     if nc < dq - 1e-12:
                         dist[q] = nc
