@@ -86,6 +86,7 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
     refused: set[str] = set()
     agent.start(seed)
     done = 0
+    trial_no, trial_first = world.trial, world.step
     print(f"\n{label}: {steps} steps, a fault every {fault_every}")
     print(f"{'decile':>6} {'steps':>9} {'ms/step':>8} {'world':>6} {'agent':>6} {'wall ms':>8} "
           f"{'RSS MB':>7} {'model KB':>9} {'scenes':>7} {'purged':>7} {'rules':>6} {'places':>6} "
@@ -100,9 +101,19 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
             before = world.step
             run(agent, world, steps=chunk)
             moved = world.step - before
-            if moved <= 0:  # the run stopped (a trial not reached): the next trial
+            # A chunk ends mid-trial (at a fault); the trial goes on in the next chunk. But
+            # a trial reached, or one that has spent the agent's trial budget, ends here as
+            # a whole run's would (the world then drops its record of the trial's path).
+            last = agent.trials[-1] if agent.trials else None
+            if world.trial == trial_no and (
+                (last is not None and last.reached)
+                or world.step - trial_first >= agent.config.trial_budget
+                or moved <= 0
+            ):
                 agent.next_trial()
-                continue
+            if world.trial != trial_no:  # the run began the latest trial: its record says where
+                trial_no = world.trial
+                trial_first = world.step if last is None or last.trial != trial_no else last.first_step - 1
             done += moved
             if done % fault_every == 0:
                 text = faults[int(rng.integers(len(faults)))]
