@@ -118,7 +118,7 @@ def test_a_long_run_keeps_its_latest_trials_in_memory_and_every_trial_in_trials_
 
 def test_the_compiled_functions_kept_are_bounded_and_letting_them_go_changes_nothing(monkeypatch):
     # the clauses of every rule a long life made, most of them long purged, were compiled and
-    # kept for ever (the arena's soak: RSS 2.7 MB higher every 2,000 steps); past
+    # kept for ever, a long life's purged rules' too; past
     # FN_SLACK plus FN_PER_RULE a rule they are let go, and the life is the same, run for run
     kept, _ = _corridor(1500)
     monkeypatch.setattr(M, "FN_SLACK", 8)  # let them go all the time
