@@ -98,6 +98,8 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
         end = done + decile
         while done < end:
             chunk = min(end, (done // fault_every + 1) * fault_every) - done
+            # no further than the current trial's budget left (a run's trial ends there)
+            chunk = max(1, min(chunk, agent.config.trial_budget - (world.step - trial_first)))
             before = world.step
             run(agent, world, steps=chunk)
             moved = world.step - before
