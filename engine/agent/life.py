@@ -39,11 +39,11 @@ from sbl_lang.terms import Goal, Scene
 from ..learner import Learner, LearnerConfig
 from .body import REFERENCE_SPANS, Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
-from .goals import GoalEvent, GoalList, Similarity, matches
+from .goals import GoalEvent, GoalList, Similarity, matches, success_ratio
 from .history import HistoryGraph
 from .oscillation import OscillationDetector, scene_key
 from .places import GOAL, new_place
-from .planner import PlanConfig, Planner
+from .planner import PlanConfig, Planner, to_dict
 
 #: tolerances for the arena's percepts: pixel areas, pixel locations (a 160 x 120 image), IR
 #: readings (a span of 200); scaled to the spans a world declares
@@ -105,7 +105,12 @@ class AgentConfig:
     stands in (0: off), so that a view the noise moved a little off a known one is not a
     place of which nothing is known; ``history_untried`` (0, off, by default): likewise an
     action counts as untried (``place_optimism``) only where no place within this many
-    ``place_radius`` took it.
+    ``place_radius`` took it; ``track_nearest``: the goal scene tracked next is, of the
+    untried ones that have not failed more often than they were met on the goal, the one
+    whose view is nearest the scene now (ties to the better success ratio), so that the
+    rules planner descends to a snapshot that matches where the agent looks (off by
+    default: SPEC M11 and the paper track the best success ratio; docs/agent.md gives
+    what it does to the figures).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -133,6 +138,7 @@ class AgentConfig:
     history_patience: int = 12
     history_similar: float = 3.0
     history_untried: float = 0.0
+    track_nearest: bool = False
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -614,12 +620,29 @@ class Agent:
             g = None
         if g is None:
             g = self.goals.best()
+            if g is not None and self.config.track_nearest:
+                g = self._nearest_goal() or g
             if g is not None:
                 self.goals.current = g.name
                 self._reset_tracking()
                 self._goal_event(GoalEvent("goal-tracking", g.name, self.body.step,
                                            f"successes {g.successes} failures {g.failures}"))
         return g
+
+    def _nearest_goal(self) -> Goal | None:
+        """``track_nearest``: of the untried goal scenes that have not failed more often than
+        they were met on the goal, the one whose view is nearest the scene now (a snapshot
+        that matches where the agent looks), ties to the better success ratio."""
+        gl = self.goals
+        sd = to_dict(self.scene)
+        best = None
+        for g in gl.goals:
+            if g.name in gl.tried or gl.forgotten(g.name) or g.failures > g.successes:
+                continue
+            key = (self.planner.distance(sd, self.planner.goal_view(g)), -success_ratio(g))
+            if best is None or key < best[0]:
+                best = (key, g)
+        return best[1] if best is not None else None
 
     def _goal_event(self, ev: GoalEvent) -> None:
         if ev.kind == "goal-moved":

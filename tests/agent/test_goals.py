@@ -6,6 +6,8 @@ import sbl_lang
 from engine.agent.goals import GoalList, Similarity, success_ratio
 from sbl_lang.terms import Goal
 
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
+
 SCENES = sbl_lang.loads(
     """
     scene corner: red(size=4000, x=40, y=50), green(size=3000, x=130, y=50), white(size=8000, x=80, y=100).
@@ -145,3 +147,29 @@ def test_a_goal_given_before_learning_is_planned_to_and_reported_reached():
     assert all(log[i]["goal"] == "at_the_wall" for i in reached)
     last_action = [r for r in log[: reached[0]] if r["kind"] == "action"][-1]
     assert last_action["planned"] and last_action["via"] in ("places", "rules")
+
+
+def test_track_nearest_tracks_the_goal_view_nearest_the_scene_now():
+    # snapshot homing (SPEC §3.1, non-normative): of the untried goal scenes, the one whose view
+    # matches where the agent looks, not the best success ratio alone; a scene that failed more
+    # often than it was met on the goal is left out
+    from engine.agent import Agent, AgentConfig
+    from worlds import load_world
+
+    def agent(nearest: bool) -> Agent:
+        world = load_world(str(ROOT / "examples" / "worlds" / "grid_maze.sbl"))
+        a = Agent(world, config=AgentConfig(seed=1, track_nearest=nearest))
+        a.start()
+        for _ in range(150):  # the features that change under actions are learned first
+            a.cycle(explore_only=True)
+        here = a.scene.percepts
+        far = SCENES["far"].percepts
+        a.goals.goals[:] = [Goal("g1", far, 5, 0), Goal("g2", here, 1, 0), Goal("g3", here, 1, 3)]
+        return a
+
+    assert agent(False)._target().name == "g1"  # the best success ratio
+    a = agent(True)
+    assert a._target().name == "g2"
+    a.goals.current = None
+    a.goals.tried.add("g2")
+    assert a._target().name == "g1"  # g3, as near, failed more often than it was met
