@@ -774,13 +774,17 @@ class _Backward:
         into, goal_into = self.into, self.goal_into
         pop, push, get = heapq.heappop, heapq.heappush, dist.get
         inf = math.inf
+        # the least cost among ``left``: until the heap's top reaches it, none of them is
+        # final, so ``left`` is filtered only then (the same stop as filtering every pop)
+        bound = -inf if left is None else min((get(q, inf) for q in left), default=inf)
         while heap:
-            if left is not None:
+            if left is not None and heap[0][0] >= bound:
                 # a cost at most the heap's top is final already (every step costs at least 1)
                 top = heap[0][0]
                 left = {q for q in left if get(q, inf) > top}
                 if not left:
                     break
+                bound = min(get(q, inf) for q in left)
             c, q = pop(heap)
             if c > get(q, inf):
                 continue
@@ -789,6 +793,8 @@ class _Backward:
                 if c + w < get(p, inf) - 1e-12:
                     dist[p] = c + w
                     push(heap, (c + w, p))
+                    if left is not None and c + w < bound and p in left:
+                        bound = c + w
             if left is not None:
                 left.discard(q)
                 if not left:
