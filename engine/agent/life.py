@@ -741,8 +741,9 @@ class Agent:
             expected = self.via == "history" and self._history_expects
             for n, ps in self.goal_places.items():
                 g = self.goals.get(n)
-                if (g is not None and n not in self.goals.failed and self.goals.similar(after, g)
-                        and (expected or (place is not None and place in ps))):
+                if (g is not None and n not in self.goals.failed
+                        and (expected or (place is not None and place in ps))
+                        and self.goals.similar(after, g)):  # the whole view compared last
                     # a goal scene's view where it was met on the goal, or where the way lived
                     # brought the signal before (the place itself may differ by a little noise)
                     reached.append(n)
