@@ -103,6 +103,9 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
             before = world.step
             run(agent, world, steps=chunk)
             moved = world.step - before
+            if moved <= 0:  # the run made no progress: the next trial (and no fault again)
+                agent.next_trial()
+                continue
             # A chunk ends mid-trial (at a fault); the trial goes on in the next chunk. But
             # a trial reached, or one that has spent the agent's trial budget, ends here as
             # a whole run's would (the world then drops its record of the trial's path).
@@ -110,7 +113,6 @@ def soak(world, agent, steps: int, fault_every: int, faults: tuple[str, ...], se
             if world.trial == trial_no and (
                 (last is not None and last.reached)
                 or world.step - trial_first >= agent.config.trial_budget
-                or moved <= 0
             ):
                 agent.next_trial()
             if world.trial != trial_no:  # the run began the latest trial: its record says where

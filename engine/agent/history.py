@@ -206,7 +206,7 @@ class HistoryGraph:
                 if other != node and not self._known(other, action):
                     self._refresh(other, action)
             for p in sorted(self._backed.get(place, ())):  # the places that back off to it
-                if (p, action) in self.place_edges or (p, action) in self.place_signal:
+                if self._place_known(p, action):
                     continue
                 for other in self._at.get(p, ()):
                     if not self._known(other, action):
@@ -268,6 +268,9 @@ class HistoryGraph:
     def _known(self, node: int, action: str) -> bool:
         return (node, action) in self.edges or (node, action) in self.signal
 
+    def _place_known(self, place: int, action: str) -> bool:
+        return (place, action) in self.place_edges or (place, action) in self.place_signal
+
     def _outcomes(self, node: int, action: str) -> tuple[deque | None, deque | None]:
         """What ``action`` did from ``node``: its latest nodes and signal record, the entry's
         own where it has one, else its place's."""
@@ -275,9 +278,9 @@ class HistoryGraph:
             return self.edges.get((node, action)), self.signal.get((node, action))
         place = self._entries[node][2]
         key = (place, action)
-        if key not in self.place_edges and key not in self.place_signal:
+        if not self._place_known(place, action):
             for q in self._sim(place):  # a similar place's record stands in
-                if (q, action) in self.place_edges or (q, action) in self.place_signal:
+                if self._place_known(q, action):
                     key = (q, action)
                     break
         return self.place_edges.get(key), self.place_signal.get(key)
