@@ -110,7 +110,12 @@ class AgentConfig:
     whose view is nearest the scene now (ties to the better success ratio), so that the
     rules planner descends to a snapshot that matches where the agent looks (off by
     default: SPEC M11 and the paper track the best success ratio; docs/agent.md gives
-    what it does to the figures).
+    what it does to the figures); ``search_kept``: an action taken this many times with
+    the goal signal on that never switched it (on to off or off to on, the scene changing)
+    keeps the signal as far as the agent has seen (a turn on the spot); searching for a goal
+    thought moved, a place one such action leads to from a place searched is searched too
+    (the signal there is the same), and the search steps off the known world by the other
+    actions first (0: off).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -139,6 +144,7 @@ class AgentConfig:
     history_similar: float = 3.0
     history_untried: float = 0.0
     track_nearest: bool = False
+    search_kept: int = 3
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -148,8 +154,10 @@ class AgentConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 <= v < math.inf):
                 raise ValueError(f"{name} must be a finite number of at least 0, not {v!r}")
-        if not isinstance(self.search_patience, int) or self.search_patience < 0:
-            raise ValueError(f"search_patience must be a whole number of at least 0, not {self.search_patience!r}")
+        for name in ("search_patience", "search_kept"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"{name} must be a whole number of at least 0, not {v!r}")
 
 
 @dataclass
@@ -248,6 +256,9 @@ class Agent:
         self.goal_places: dict[str, set[int]] = {}
         #: places visited since the goal was last concluded moved
         self._searched: set[int] = set()
+        #: action -> [times taken with the goal signal on (the scene changing), times it
+        #: switched the signal]: the actions that keep it (``search_kept``)
+        self._signal_uses: dict[str, list[int]] = {}
         #: visits of each place with and without the goal signal, while the goal was not
         #: concluded moved: how often a goal scene's view comes without the goal (a look-alike)
         self._visits: dict[int, list[int]] = {}  # place -> [with the signal, without]
@@ -561,18 +572,51 @@ class Agent:
                                       self.config.plan.place_reach, allowed)
                 if step is not None:
                     return step[0]
+        kept = self._signal_keepers(actions)
+        searched = self._searched_with(kept)
         here = pg.place_of(scene, create=False)
         if here is not None:
             untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]
+            if kept and here in searched and any(a not in kept for a in untried):
+                untried = [a for a in untried if a not in kept]  # the same signal: not first
             if untried:  # the edge of the known world: step off it
                 return untried[int(self.rng.integers(len(untried)))]
         frontier = pg.untried(actions)
-        targets = {p for p in range(len(pg)) if p not in self._searched} | frontier
+        if kept:  # a searched place whose untried actions all keep the signal holds no news
+            frontier = {p for p in frontier if p not in searched
+                        or any((p, a) not in pg.edges for a in actions if a not in kept)}
+        targets = {p for p in range(len(pg)) if p not in searched} | frontier
         if not targets:
             return None
         step = pg.best_action(scene, targets, actions, self.config.plan.place_neighbours,
                               self.config.plan.place_reach, allowed)
         return step[0] if step is not None else None
+
+    def _signal_keepers(self, actions: tuple[str, ...]) -> set[str]:
+        """The actions that keep the goal signal as far as the agent has seen (``search_kept``
+        uses with it on, none switching it), if some action does not."""
+        n = self.config.search_kept
+        if not n:
+            return set()
+        kept = {a for a in actions if (u := self._signal_uses.get(a)) is not None and u[0] >= n and not u[1]}
+        return kept if len(kept) < len(actions) else set()
+
+    def _searched_with(self, kept: set[str]) -> set[int]:
+        """The places searched since the "moved": those visited, and those an action that
+        keeps the signal leads to from a searched one (followed on)."""
+        if not kept:
+            return self._searched
+        edges = self.planner.places.edges
+        out = set(self._searched)
+        todo = list(out)
+        while todo:
+            p = todo.pop()
+            for a in kept:
+                for q in edges.get((p, a), ()):
+                    if q not in out:
+                        out.add(q)
+                        todo.append(q)
+        return out
 
     def _targets(self, target: Goal) -> set[int]:
         """Where to go: the places where an untried goal scene was met on the goal.
@@ -707,6 +751,10 @@ class Agent:
             # from beside it), but not from an ended episode, which holds still
             self.history.record(self._entry, action, entry, on_goal)
         self._entry = entry
+        if after != before and (on_goal or self._was_on_goal):
+            use = self._signal_uses.setdefault(action, [0, 0])
+            use[0] += self._was_on_goal
+            use[1] += on_goal != self._was_on_goal
         self._was_on_goal = on_goal
         self._acted(before, action, after, on_goal, place)
         if place is not None:
