@@ -232,10 +232,14 @@ class GoalList:
             self.current = None
         return self._moved_if_all_tried(step)
 
+    def untried(self) -> list[Goal]:
+        """The goal scenes not tried in this trial and not forgotten, in the list's order."""
+        return [g for g in self.goals if g.name not in self.tried and not self.forgotten(g.name)]
+
     def best(self) -> Goal | None:
         """The untried goal scene with the best success ratio (ties: more successes, then name),
         not forgotten."""
-        candidates = [g for g in self.goals if g.name not in self.tried and not self.forgotten(g.name)]
+        candidates = self.untried()
         if not candidates or self.moved or self.doubted:
             return None
         return max(candidates, key=lambda g: (success_ratio(g), g.successes, _neg_name(g.name)))

@@ -677,11 +677,10 @@ class Agent:
         """``track_nearest``: of the untried goal scenes that have not failed more often than
         they were met on the goal, the one whose view is nearest the scene now (a snapshot
         that matches where the agent looks), ties to the better success ratio."""
-        gl = self.goals
         sd = to_dict(self.scene)
         best = None
-        for g in gl.goals:
-            if g.name in gl.tried or gl.forgotten(g.name) or g.failures > g.successes:
+        for g in self.goals.untried():
+            if g.failures > g.successes:
                 continue
             key = (self.planner.distance(sd, self.planner.goal_view(g)), -success_ratio(g))
             if best is None or key < best[0]:
