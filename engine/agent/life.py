@@ -41,6 +41,7 @@ from .body import REFERENCE_SPANS, Body, Witness
 from .explore import ADVICE_FACTORS, Explorer
 from .goals import GoalEvent, GoalList, Similarity, matches, success_ratio
 from .history import HistoryGraph
+from .motion import LearnedMotion
 from .oscillation import OscillationDetector, scene_key
 from .places import GOAL, new_place
 from .planner import PlanConfig, Planner, to_dict
@@ -115,7 +116,15 @@ class AgentConfig:
     keeps the signal as far as the agent has seen (a turn on the spot); searching for a goal
     thought moved, a place one such action leads to from a place searched is searched too
     (the signal there is the same), and the search steps off the known world by the other
-    actions first (0: off).
+    actions first (0: off); ``motion`` (off by default): what each action does learned from
+    the scenes alone (engine/agent/motion.py: ``babble`` repetitions of each at the start of
+    life at most, turn or drive and by how much), the path integrated from each trial's
+    start, and a start seen before homed from to where the goal signal came, giving up on
+    arriving there without it (within ``home_arrive`` drives), on two blocked drives or past
+    ``home_slack`` times the way's cost; ``home_anchor``: a place seen from the same start
+    with a pose integrated over fewer actions corrects the pose; ``home_search``: arrived
+    without the signal, this many actions searching round (0: off); ``home_link``: a start
+    that knows no goal learns one from another start's, through two places both saw.
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -145,15 +154,24 @@ class AgentConfig:
     history_untried: float = 0.0
     track_nearest: bool = False
     search_kept: int = 3
+    motion: bool = False
+    babble: int = 16
+    home_arrive: float = 0.5
+    home_slack: float = 2.0
+    home_anchor: bool = True
+    home_search: int = 0
+    home_link: bool = True
     streams: str = "one"
 
     def __post_init__(self) -> None:
         if self.streams not in STREAMS:
             raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
-        for name in ("history_similar", "history_untried"):
+        for name in ("history_similar", "history_untried", "home_arrive", "home_slack"):
             v = getattr(self, name)
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 <= v < math.inf):
                 raise ValueError(f"{name} must be a finite number of at least 0, not {v!r}")
+        if isinstance(self.babble, bool) or not isinstance(self.babble, int) or self.babble < 3:
+            raise ValueError(f"babble must be a whole number of at least 3, not {self.babble!r}")
         for name in ("search_patience", "search_kept"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -293,6 +311,16 @@ class Agent:
                                     similar_radius=self.config.history_similar * r,
                                     untried_radius=self.config.history_untried * r)
         self.history.renumbered.append(self._forgot_entries)
+        #: what the actions do, learned (babbling first), the path integrated from each
+        #: trial's start and the way home from a start known (engine/agent/motion.py)
+        c, places = self.config, self.planner.places
+        self.motion = (LearnedMotion(places.between, places.change, places.change_size,
+                                     c.plan.place_radius, babble=c.babble, arrive=c.home_arrive,
+                                     slack=c.home_slack, anchor=c.home_anchor,
+                                     search=c.home_search, link=c.home_link)
+                       if c.motion else None)
+        if self.motion is not None:
+            self.planner.places.renumbered.append(self.motion.renumber)
         self._entry: int | None = None
         self._prev_step = None
         self._history_expects = False
@@ -383,6 +411,8 @@ class Agent:
                        "detail": "the world offers no goal signal: the agent explores and learns, "
                                  "and tracks only the goals a user gives"})
         self._begin_entry()
+        if self.motion is not None:
+            self.motion.trial_begun(self.scene)
         self._trial_begun()
         return self.scene
 
@@ -397,6 +427,8 @@ class Agent:
         self._reset_tracking()
         self.oscillation.reset()
         self._begin_entry()
+        if self.motion is not None:
+            self.motion.trial_begun(self.scene)
         self._trial_begun()
         return self.scene
 
@@ -428,6 +460,12 @@ class Agent:
     def _trial_ended(self, reached: bool) -> None:
         """The trial ended, its random actions after the goal included."""
 
+    def _motion_events(self) -> None:
+        assert self.motion is not None
+        for ev in self.motion.events:
+            self.emit(ev)
+        self.motion.events.clear()
+
     def _reset_tracking(self) -> None:
         self._tracking_steps = 0
         self._best_distance = math.inf
@@ -453,6 +491,17 @@ class Agent:
             step = self._given_choice(allowed)
             if step is not None:
                 return step, True, None
+            if self.motion is not None:
+                if self.motion.babbling:
+                    step = self.motion.babble(actions, scene, allowed)
+                    if step is not None:
+                        self.via = "babble"
+                        return step, False, None
+                step = self.motion.home(allowed, actions)
+                self._motion_events()
+                if step is not None:
+                    self.via = "home"
+                    return step, True, None
         # an action that left this very scene unchanged is not planned or searched again here
         # (it would be again and again: 593 forwards into a wall, issue 35)
         moving = tuple(a for a in actions if a not in self._idle) or actions
@@ -695,6 +744,8 @@ class Agent:
             self.history.forget_signal()
             self._alike.clear()
             self._visits.clear()
+            if self.motion is not None:
+                self.motion.goal_moved()
             self._goal_moved()
         elif ev.kind == "goal-doubted":
             self._searched = set()
@@ -755,6 +806,9 @@ class Agent:
             use[0] += self._was_on_goal
             use[1] += on_goal != self._was_on_goal
         self._was_on_goal = on_goal
+        if self.motion is not None:
+            self.motion.observe(before, action, after, place)
+            self._motion_events()
         self._acted(before, action, after, on_goal, place)
         if place is not None:
             self._searched.add(place)
@@ -768,6 +822,8 @@ class Agent:
             self._goal_event(ev)
             if ev.goal is not None and place is not None:
                 self.goal_places.setdefault(ev.goal, set()).add(place)
+            if self.motion is not None:
+                self.motion.on_goal()
             self._met_goal(ev.goal)
             self._reset_tracking()
         elif (target is not None and not self.goal_places.get(target)
@@ -863,6 +919,8 @@ class Agent:
                 rec = self.cycle(explore_only=True)
                 if progress:
                     progress(rec)
+        if self.motion is not None:
+            self.motion.trial_ended(reached, seek_actions)
         self._trial_ended(reached)
         record = TrialRecord(trial, start, platform, seek_actions, oracle, reached, first, body.step)
         self.emit({"kind": "trial-end", "actions": seek_actions, "oracle": oracle, "reached": reached})

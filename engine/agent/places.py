@@ -325,6 +325,30 @@ class PlaceGraph:
         return float(self._distance(pa[None, :], self._scale_vals(va)[None, :, :], pb,
                                     self._scale_vals(vb))[0])
 
+    def change(self, before: Scene, after: Scene) -> dict[tuple[str, str], float]:
+        """What changed from one scene to the next: {(object, attribute): the difference in the
+        measure of distances}, for every attribute of an object seen in both (relevance aside:
+        what an action does, not what the goal needs)."""
+        pa, va = self._padded(*self.vector(before))
+        pb, vb = self._padded(*self.vector(after))
+        diff = self._scale_vals(vb) - self._scale_vals(va)
+        both = pa & pb
+        out: dict[tuple[str, str], float] = {}
+        for i in np.flatnonzero(both):
+            for j, attr in enumerate(ATTRS):
+                v = diff[i, j]
+                if not math.isnan(v):
+                    out[(self.objects[i], attr)] = float(v)
+        return out
+
+    def change_size(self, before: Scene, after: Scene) -> float:
+        """How much a scene changed, relevance aside: the sum of :meth:`change`'s sizes and
+        ``presence`` for each object seen in one of the two only."""
+        pa, _ = self._padded(*self.vector(before))
+        pb, _ = self._padded(*self.vector(after))
+        return (sum(abs(v) for v in self.change(before, after).values())
+                + self.presence * float(np.count_nonzero(pa != pb)))
+
     def _padded(self, present: np.ndarray, vals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A scene vector made before objects were added, widened to every object known now."""
         m = len(self.objects)

@@ -1,0 +1,608 @@
+"""Motion learned from the agent's own percepts, in units of its own actions (issue 33, item 3).
+
+The SBL agent is told nothing of what its actions do (SPEC §3.1). This module
+learns it, as Pierce and Kuipers' robot learned its uninterpreted effectors (the
+paper's reference [31]): first by *babbling*, each action taken over and over at
+the start of life, then from every action after. docs/agent.md ("Motion learned
+from the scenes") says the same for a user, with the figures.
+
+- **Turns and drives.** An action repeated until the view comes back (the scene
+  after ``k`` of them nearest the one before the first, and under 0.3 of the
+  farthest between) is a *turn* of period ``k`` (a fraction of a repetition read
+  off the distances either side of the nearest, as the vertex of a V; a whole
+  number where the view comes back exactly): one turn is ``2 pi / k`` of heading.
+  An action that changes the view but never brings it back within ``babble`` is a
+  *drive*; one that changes nothing is *still*. The first turn and the first drive
+  the body lists are the units.
+- **Directions and lengths.** Another turn's direction is its mean scene change's
+  against the first turn's (every measured attribute of every object seen before
+  and after). Another drive's length is measured against the first: two of the
+  first (off a wall), three more, then the other until the view before the three
+  comes back nearest (``m`` of them: 3 / m of the first's, the other way); where it
+  does not come back (a wall slid along), twice more after half a turn, then the
+  mean changes decide (their direction and the ratio of their sizes).
+- **Blocked.** A drive that met a wall changes the view by the sensors' noise alone:
+  the lowest of the drives' changes. One whose change is at most 2.5 times the 5th
+  percentile of every drive's over the life (counted in bins a tenth of a decade
+  wide) moved the agent nowhere (on arena seeds 1-3, against the simulator's pose
+  read for the measurement only: 57-71 % of the drives that moved under an inch
+  caught, 0.3-4 % of those that moved 3 inches or more taken for blocked). In a
+  world without noise, a drive that changed nothing.
+
+With these the agent integrates its path (x, y in drives, a heading) from each
+trial's start, and keeps, per start it recognises (the view at a trial's start
+within the place radius of an earlier trial's: a :class:`Frame`), where the goal
+signal came (the mean position of the steps on the goal in the trial with the
+fewest actions that reached it), and the pose at each place it met (the one
+integrated over the fewest actions). A place met again with a pose integrated over
+fewer actions anchors the pose. A start that knows no goal, at two places seen from
+another start that does, learns where that goal is from here (a link). A trial from
+a start with a goal *homes*: the action whose nominal outcome brings the goal
+nearest (a drive's length ahead plus the turns left to face it), until the signal
+comes, or it arrives without it (optionally searching round), two drives in a row
+are blocked, or the steps run past ``slack`` times the way's cost; then the agent's
+other ways (the entries, the place graph, the rules, the search) carry on.
+
+Nothing here reads the world: only the actions' names, the scenes, the goal signal
+and the trial boundaries (the body), and the place graph's scene distances and
+places. The structure assumed is a body that turns on the spot and drives along
+its heading on a plane; every number is learned.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sbl_lang.terms import Scene
+
+TURN, DRIVE, STILL = "turn", "drive", "still"
+#: how many new drives renew the threshold of a blocked one
+_SPLIT_EVERY = 20
+#: a drive moved nowhere when its change is at most _NOISE times the _LOW quantile of the
+#: drives' changes (those of drives into a wall, the sensors' noise, are the low ones)
+_NOISE, _LOW = 2.5, 0.05
+#: the drives' change sizes over the life, counted in bins of a tenth of a decade
+_BINS = np.logspace(-5, 3, 81)
+
+
+def _split(counts: np.ndarray) -> float:
+    """The size below which a drive moved nowhere: ``_NOISE`` times the ``_LOW`` quantile of
+    the drives' change sizes over the life (0, never, before ``_SPLIT_EVERY`` of them)."""
+    n = int(counts.sum())
+    if n < _SPLIT_EVERY:
+        return 0.0
+    k = int(np.searchsorted(np.cumsum(counts), _LOW * n))  # bin k holds the quantile
+    edges = np.concatenate([[0.0], _BINS, [np.inf]])
+    return _NOISE * float(edges[min(k + 1, len(edges) - 2)])
+
+
+@dataclass
+class Frame:
+    """A start the agent recognises: its first view, and where the goal was from it."""
+
+    start: Scene
+    goal: tuple[float, float] | None = None
+    goal_actions: int = 0  # the seek actions of the trial the goal was learned in
+    fails: int = 0  # homing from here in a row that ended without the goal
+    #: place -> the pose the agent was at there, and how many actions it had integrated
+    #: since its pose was last known (trial start or an anchor): the fewest kept
+    places: dict[int, tuple[float, float, float, int]] = field(default_factory=dict)
+
+
+@dataclass
+class Babble:
+    """One action's run of repetitions: the scenes seen, the first before it."""
+
+    action: str
+    scenes: list[Scene] = field(default_factory=list)
+    dists: list[float] = field(default_factory=list)
+
+
+class LearnedMotion:
+    """What the agent learned its actions do, its integrated path, and homing (module docstring).
+
+    ``between(a, b)``: the place graph's scene distance; ``change(before, after)``: a
+    scene change as {(object, attribute): scaled difference}; ``size(a, b)``: a change's
+    size, relevance aside; ``radius``: the place radius (a view within it of another is
+    the same view). The other settings are AgentConfig's ``babble`` and ``home_*``.
+    """
+
+    def __init__(self, between: Callable[[Scene, Scene], float],
+                 change: Callable[[Scene, Scene], dict[tuple[str, str], float]],
+                 size: Callable[[Scene, Scene], float],
+                 radius: float, babble: int = 16, arrive: float = 0.5, slack: float = 2.0,
+                 anchor: bool = True, search: int = 0, link: bool = True):
+        self.between, self.change, self.size, self.radius = between, change, size, radius
+        self.babble_limit = babble
+        self.anchor = anchor
+        self.search = search
+        self.link = link
+        #: another start (by id) -> where its goal is from here, by each place met this trial
+        self._links: dict[int, list[tuple[float, float]]] = {}
+        #: searching round where the goal was: the points left and the one headed for
+        self._points: list[tuple[float, float]] | None = None
+        self._point: tuple[float, float] | None = None
+        self.arrive, self.slack = arrive, slack
+        #: action -> (kind, period for a turn, else 0)
+        self.kind: dict[str, tuple[str, float]] = {}
+        #: action -> (heading change in radians, drive length in units of the first drive)
+        self.motion: dict[str, tuple[float, float]] = {}
+        self._sum: dict[str, dict[tuple[str, str], float]] = {}
+        #: the drives' change sizes over the life (counts in ``_BINS``), how many drives so
+        #: far, and the threshold of a blocked one (renewed every ``_SPLIT_EVERY`` drives)
+        self._sizes = np.zeros(len(_BINS) + 1, dtype=np.int64)
+        self._drives = 0
+        self._below: tuple[int, float] = (-1, 0.0)
+        self._uses: dict[str, int] = {}
+        self._queue: list[str] | None = None
+        #: the drives still to measure against the first, the one being measured, and the
+        #: lengths found (None: it does not undo the first; its mean change decides)
+        self._tests: list[str] | None = None
+        self._test: dict | None = None
+        self._lengths: dict[str, float | None] = {}
+        self._settled = False
+        self._run: Babble | None = None
+        self.frames: list[Frame] = []
+        self.frame: Frame | None = None
+        self.pose = (0.0, 0.0, 0.0)
+        self.u = 0
+        self.valid = False
+        self._on_goal: list[tuple[float, float]] = []
+        #: the trial's actions so far and whether each drive was blocked: integrated anew
+        #: once babbling has learned the motions
+        self._trial_log: list[tuple[str, bool]] = []
+        self._homing = False
+        self._home_steps = 0
+        self._blocked_run = 0
+        self._home_budget = 0.0
+        self._home_failed = False
+        self.events: list[dict] = []
+
+    # ---- babbling
+    @property
+    def babbling(self) -> bool:
+        return not self._settled
+
+    def babble(self, actions: tuple[str, ...], scene: Scene,
+               allowed: Callable[[str], bool] | None = None) -> str | None:
+        """The next action of babbling, None when done (every action offered is learned) or
+        when advice forbids it here (the run of repetitions then starts again later)."""
+        step = self._babble(actions, scene)
+        if step is not None and allowed is not None and not allowed(step):
+            if self._run is not None:
+                self._run = Babble(self._run.action, [])
+            if self._test is not None:
+                self._test.update(stage=0, n=0)
+            return None
+        if self._run is not None and not self._run.scenes:
+            self._run.scenes.append(scene)
+        return step
+
+    def _babble(self, actions: tuple[str, ...], scene: Scene) -> str | None:
+        if self._queue is None:
+            self._queue = [a for a in actions if a not in self.kind]
+        if self._run is not None and self._run.action not in actions:
+            self._run = None  # the action is gone (a fault): not learned
+        while self._run is None:
+            if not self._queue:
+                step = self._measure(actions, scene)
+                if step is not None:
+                    return step
+                self._queue = []
+                self._settle(actions)
+                self._settled = True
+                self._replay()
+                return None
+            a = self._queue.pop(0)
+            if a in actions and a not in self.kind:
+                self._run = Babble(a, [scene])
+        return self._run.action
+
+    def _babbled(self, after: Scene) -> None:
+        run = self._run
+        assert run is not None
+        run.scenes.append(after)
+        run.dists.append(self.size(run.scenes[0], after))
+        d, k = run.dists, len(run.dists)
+        if k >= 3 and max(d) <= 0.0:
+            self._learned(run.action, STILL, 0.0)
+        elif k >= 3 and d[-1] > d[-2] and d[-2] < 0.3 * max(d[:-2]):
+            self._learned(run.action, TURN, self._period(d, k - 2))
+        elif k >= self.babble_limit:
+            i = int(np.argmin(d[1:])) + 1 if k > 1 else 0
+            if i + 1 < k and d[i] < 0.3 * max(d[:i]):
+                self._learned(run.action, TURN, self._period(d, i))
+            else:
+                self._learned(run.action, DRIVE if max(d) > 0 else STILL, 0.0)
+
+    def _measure(self, actions: tuple[str, ...], scene: Scene) -> str | None:
+        """Each drive's length against the first's: two of the first to leave a wall behind,
+        three more, then the other drive until the view of before those three comes back
+        nearest (``m`` of them: its length is 3 / m of the first's, the other way); when it
+        does not come back in 12 (a wall slid along), twice more after half a turn's period;
+        None when every drive is measured."""
+        drives = [a for a in actions if self.kind.get(a, ("",))[0] == DRIVE]
+        if self._tests is None:
+            self._tests = drives[1:]
+        t = self._test
+        if t is None:
+            while self._tests and self._tests[0] not in actions:
+                self._tests.pop(0)
+            if not self._tests or not drives:
+                return None
+            t = self._test = {"b": self._tests.pop(0), "r": drives[0], "stage": 0, "n": 0,
+                              "tries": 0, "turns": 0}
+        if t["r"] not in actions or t["b"] not in actions:
+            self._test = None
+            return self._measure(actions, scene)
+        if t["stage"] == 0:
+            turn = next((a for a in actions if self.kind.get(a, ("",))[0] == TURN), None)
+            if t["turns"] > 0 and turn is not None:  # a try again faces the other way first
+                t["turns"] -= 1
+                return turn
+            if t["n"] < 2:
+                t["n"] += 1
+                return t["r"]
+            t.update(stage=1, n=0, s0=scene)
+        if t["stage"] == 1:
+            if t["n"] < 3:
+                t["n"] += 1
+                return t["r"]
+            t.update(stage=2, d=[self.size(t["s0"], scene)])
+        return t["b"]
+
+    def _measured(self, after: Scene) -> None:
+        t = self._test
+        assert t is not None
+        d = t["d"]
+        d.append(self.size(t["s0"], after))
+        k = len(d) - 1
+        done = None
+        if k >= 2 and d[-1] > d[-2] and d[-2] < 0.3 * d[0]:
+            done = self._period(d[1:], k - 2)
+        elif k >= 12:
+            done = 0.0
+        if done is not None:
+            self._lengths[t["b"]] = -3.0 / done if done > 0 else None
+            self._test = None
+            if done == 0.0:  # a wall in the way, perhaps: again
+                self._retry(t)
+
+    def _retry(self, t: dict) -> None:
+        """The measure again after half a turn's period, twice at most."""
+        turn = next((p for k, p in self.kind.values() if k == TURN), 0.0)
+        self._test = None
+        if t["tries"] < 2 and turn:
+            t.update(stage=0, n=0, tries=t["tries"] + 1, turns=round(turn / 2))
+            self._test = t
+
+    @staticmethod
+    def _period(d: list[float], i: int) -> float:
+        """Repetitions to the view's return, from the nearest (index ``i``: ``i + 1`` of them)
+        and its neighbours, as the vertex of a V through the three."""
+        lo, mid, hi = d[i - 1], d[i], d[i + 1]
+        if mid <= 0.0:  # the very view again (a world without noise): a whole number of them
+            return float(i + 1)
+        off = 0.0
+        if lo >= hi and lo > mid:
+            off = 0.5 * (1.0 - (hi - mid) / (lo - mid))
+        elif hi > lo and hi > mid:
+            off = -0.5 * (1.0 - (lo - mid) / (hi - mid))
+        return i + 1 + max(-0.5, min(0.5, off))
+
+    def _learned(self, action: str, kind: str, period: float) -> None:
+        self.kind[action] = (kind, period)
+        if kind == DRIVE and self._run is not None:  # its babble's steps are a drive's
+            sc = self._run.scenes
+            for a, b in itertools.pairwise(sc):
+                self._count(self.size(a, b))
+        self._run = None
+        self.events.append({"kind": "motion-learned", "action": action, "motion": kind,
+                            "detail": (f"{action}: the view comes back after {period:.2f}"
+                                       if kind == TURN else f"{action}: a {kind}")})
+
+    def _settle(self, actions: Iterable[str]) -> None:
+        """Directions and lengths from the mean changes, the first turn and drive the units."""
+        def mean(a: str) -> dict[tuple[str, str], float]:
+            n = max(self._uses.get(a, 0), 1)
+            return {k: v / n for k, v in self._sum.get(a, {}).items()}
+
+        def cos_norm(u: dict, v: dict) -> tuple[float, float]:
+            keys = set(u) | set(v)
+            dot = sum(u.get(k, 0.0) * v.get(k, 0.0) for k in keys)
+            nu = math.sqrt(sum(x * x for x in u.values()))
+            nv = math.sqrt(sum(x * x for x in v.values()))
+            return (dot / (nu * nv) if nu > 0 and nv > 0 else 0.0), (nu / nv if nv > 0 else 0.0)
+
+        self.motion = {}
+        ref = {TURN: None, DRIVE: None}
+        for a in actions:
+            kind, period = self.kind.get(a, (None, 0.0))
+            if kind == STILL:
+                self.motion[a] = (0.0, 0.0)
+                continue
+            if kind not in ref:
+                continue
+            if ref[kind] is None:
+                ref[kind] = a
+                sign, size = 1.0, 1.0
+            elif kind == DRIVE and self._lengths.get(a) is not None:
+                sign, size = -1.0, -float(self._lengths[a])  # type: ignore[arg-type]
+            else:
+                c, ratio = cos_norm(mean(a), mean(ref[kind]))
+                if abs(c) < 0.3:
+                    continue  # its way relative to the unit's is not clear: not used
+                sign, size = math.copysign(1.0, c), ratio
+            if kind == TURN:
+                self.motion[a] = (sign * 2.0 * math.pi / period, 0.0)
+            else:
+                self.motion[a] = (0.0, sign * size)
+        self.events.append({"kind": "motion-learned", "action": None, "motion": "units",
+                            "detail": "; ".join(f"{a}: turn {math.degrees(t):+.1f} deg, drive {u:+.2f}"
+                                                for a, (t, u) in self.motion.items())})
+
+    def _replay(self) -> None:
+        """The trial's path so far, integrated with what was just learned."""
+        self.pose, self.valid, self.u = (0.0, 0.0, 0.0), bool(self.motion), 0
+        for action, blocked in self._trial_log:
+            self._integrate(action, blocked)
+
+    # ---- the life
+    def _count(self, size: float) -> None:
+        self._sizes[int(np.searchsorted(_BINS, size))] += 1
+        self._drives += 1
+
+    def blocked(self, size: float) -> bool:
+        """Did a drive of this change's size move the agent nowhere (module docstring)?"""
+        n, cut = self._below
+        if n < 0 or self._drives - n >= _SPLIT_EVERY or (n < _SPLIT_EVERY and self._drives != n):
+            cut = _split(self._sizes)
+            self._below = (self._drives, cut)
+        return size <= cut
+
+    def observe(self, before: Scene, action: str, after: Scene, place: int | None = None) -> None:
+        """One action and what it did: learn its change, integrate the path; at ``place`` (the
+        place graph's, of ``after``), anchor the pose (:meth:`_anchor`)."""
+        size = self.size(before, after)
+        kind = self.kind.get(action, (None, 0.0))[0]
+        if kind == DRIVE:
+            self._count(size)
+        blocked = kind == DRIVE and self.blocked(size)
+        ch = self.change(before, after)
+        s = self._sum.setdefault(action, {})
+        for k, v in ch.items():
+            s[k] = s.get(k, 0.0) + v
+        self._uses[action] = self._uses.get(action, 0) + 1
+        if self._run is not None and self._run.action == action:
+            self._babbled(after)
+        elif self._test is not None and self._test["stage"] == 2 and action == self._test["b"]:
+            self._measured(after)
+        elif (self._test is not None and self._test["stage"] == 1 and action == self._test["r"]
+              and self.blocked(size)):
+            self._retry(self._test)  # a wall in the way of the three: not a measure
+        if self.babbling:
+            self._trial_log.append((action, blocked))
+        self._integrate(action, blocked)
+        if place is not None and self.valid and self.frame is not None:
+            self._anchor(self.frame, place)
+            if self.link and self.frame.goal is None:
+                self._link(self.frame, place)
+
+    def _anchor(self, f: Frame, place: int) -> None:
+        """A place seen from this start before with a pose integrated over fewer actions than
+        the pose now: the pose is taken from there (if the two agree within what that many
+        actions can drift); else the pose now is kept for the place if it is the better."""
+        x, y, h = self.pose
+        kept = f.places.get(place)
+        if kept is not None and kept[3] < self.u and self.anchor:
+            kx, ky, kh, ku = kept
+            dh = abs((kh - h + math.pi) % (2 * math.pi) - math.pi)
+            if math.hypot(kx - x, ky - y) <= 1.0 + 0.15 * self.u and dh <= 0.3 + 0.02 * self.u:
+                self.pose, self.u = (kx, ky, kh), ku
+            return
+        if kept is None or self.u < kept[3]:
+            f.places[place] = (x, y, h, self.u)
+
+    def _link(self, f: Frame, place: int) -> None:
+        """A start with no goal known, at a place seen from another start that knows one:
+        where that goal is from here (the other start's pose of the place turned and moved
+        onto the pose now). Two such places that agree within a drive and a half (from the
+        same other start) give the goal from here, and homing begins (provisional: the
+        first trial from here that reaches the goal replaces it)."""
+        x, y, h = self.pose
+        for g in self.frames:
+            kept = g.places.get(place)
+            if g is f or g.goal is None or kept is None:
+                continue
+            kx, ky, kh, _ = kept
+            phi = h - kh
+            c, s = math.cos(phi), math.sin(phi)
+            gx, gy = g.goal[0] - kx, g.goal[1] - ky
+            est = (x + c * gx - s * gy, y + s * gx + c * gy)
+            seen = self._links.setdefault(id(g), [])
+            for other in seen:
+                if math.hypot(other[0] - est[0], other[1] - est[1]) <= 1.5:
+                    f.goal = ((est[0] + other[0]) / 2, (est[1] + other[1]) / 2)
+                    f.goal_actions, f.fails = 1 << 30, 0
+                    self._links.clear()
+                    self._homing, self._home_steps, self._home_budget = True, 0, -1.0
+                    self._blocked_run, self._points, self._point = 0, None, None
+                    self.events.append({"kind": "motion-linked", "action": None, "motion": None,
+                                        "detail": "a start with no goal known met places seen "
+                                                  "from another start: homing to its goal"})
+                    return
+            seen.append(est)
+            del seen[:-8]
+
+    def renumber(self, new_of: np.ndarray) -> None:
+        """The place graph forgot places (old -> new, -1 forgotten)."""
+        for f in self.frames:
+            f.places = {int(new_of[p]): v for p, v in f.places.items()
+                        if 0 <= p < len(new_of) and new_of[p] >= 0}
+
+    def _integrate(self, action: str, blocked: bool) -> None:
+        if not self.valid:
+            return
+        m = self.motion.get(action)
+        if m is None:
+            self.valid = False  # an action whose motion is not known: the path is lost
+            return
+        x, y, h = self.pose
+        turn, length = m
+        if length and not blocked:
+            x, y = x + length * math.cos(h), y + length * math.sin(h)
+        self.pose = (x, y, h + turn)
+        self.u += 1
+        if self._homing:
+            self._home_steps += 1
+            self._blocked_run = self._blocked_run + 1 if blocked and length else 0
+            if self._blocked_run >= 2:
+                self._give_up("two drives in a row were blocked")
+
+    def trial_begun(self, scene: Scene) -> None:
+        """A trial began: its start is an earlier one's when the views are the same."""
+        if self._run is not None:  # a run broken by the trial's end starts again
+            self._run = Babble(self._run.action, [scene])
+        if self._test is not None:  # so does a measure
+            self._test.update(stage=0, n=0)
+        best, frame = self.radius, None
+        for f in self.frames:
+            d = self.between(scene, f.start)
+            if d <= best:
+                best, frame = d, f
+        if frame is None:
+            frame = Frame(scene)
+            self.frames.append(frame)
+            if len(self.frames) > 64:
+                self.frames.pop(0)
+        self.frame = frame
+        self.pose = (0.0, 0.0, 0.0)
+        self.valid = bool(self.motion)
+        self._on_goal = []
+        self._trial_log = []
+        self._homing = self.valid and frame.goal is not None and frame.fails < 2
+        self.u = 0
+        self._home_steps = 0
+        self._blocked_run = 0
+        self._points = self._point = None
+        self._links = {}
+        self._home_budget = -1.0
+        self._home_failed = False
+
+    def on_goal(self) -> None:
+        if self.valid:
+            self._on_goal.append(self.pose[:2])
+        self._homing = False
+
+    def trial_ended(self, reached: bool, seek_actions: int) -> None:
+        f = self.frame
+        if f is None:
+            return
+        gx = gy = 0.0
+        if reached and self._on_goal:
+            gx = sum(p[0] for p in self._on_goal) / len(self._on_goal)
+            gy = sum(p[1] for p in self._on_goal) / len(self._on_goal)
+        if self._home_failed:
+            f.fails += 1
+        if reached and self._on_goal and (f.goal is None or f.fails >= 2
+                                          or seek_actions <= f.goal_actions):
+            f.goal, f.goal_actions, f.fails = (gx, gy), seek_actions, 0
+
+    def goal_moved(self) -> None:
+        """The goal moved: where it was from each start holds no more."""
+        for f in self.frames:
+            f.goal, f.fails = None, 0
+        self._homing = False
+
+    # ---- homing
+    def _cost(self, pose: tuple[float, float, float], goal: tuple[float, float]) -> float:
+        """Actions (roughly) from ``pose`` to the goal: the drives there and the turns to face it."""
+        dx, dy = goal[0] - pose[0], goal[1] - pose[1]
+        dist = math.hypot(dx, dy)
+        if dist <= self.arrive:  # there: no turn is needed to face it
+            return 0.0
+        bearing = math.atan2(dy, dx) - pose[2]
+        turn = min((abs(t) for t, _ in self.motion.values() if t), default=0.0)
+        best = math.inf
+        for _, length in self.motion.values():
+            if length == 0:
+                continue
+            face = bearing if length > 0 else bearing - math.pi
+            face = abs((face + math.pi) % (2 * math.pi) - math.pi)
+            best = min(best, dist / abs(length) + (face / turn if turn > 0 else 0.0))
+        return best
+
+    def home(self, allowed: Callable[[str], bool], actions: tuple[str, ...]) -> str | None:
+        """The homing step, None when not homing (or homing just gave up). Arrived where the
+        goal was without the signal (or as near as the actions get), the agent searches round
+        it: points a drive and two drives away (6 and 12 of them), the nearest first, for at
+        most ``search`` more actions."""
+        f = self.frame
+        if not self._homing or not self.valid or f is None or f.goal is None:
+            return None
+        while True:
+            target = self._point if self._points is not None else f.goal
+            if target is None:
+                self._give_up("searched round where the goal was, without the signal")
+                return None
+            x, y, h = self.pose
+            if math.hypot(target[0] - x, target[1] - y) <= self.arrive:
+                if not self._arrived(f.goal):
+                    return None
+                continue
+            now = self._cost(self.pose, target)
+            if self._home_budget < 0:
+                self._home_budget = self.slack * now + 4.0
+            if self._home_steps > self._home_budget:
+                self._give_up(f"{self._home_steps} steps, more than the way should cost")
+                return None
+            best = None
+            for i, a in enumerate(actions):
+                m = self.motion.get(a)
+                if m is None or not allowed(a):
+                    continue
+                turn, length = m
+                if not turn and not length:
+                    continue
+                q = (x + length * math.cos(h), y + length * math.sin(h), h + turn)
+                c = self._cost(q, target)
+                if best is None or (c, i) < best[:2]:
+                    best = (c, i, a)
+            if best is None or best[0] >= now - 1e-9:  # as near as the actions get
+                if not self._arrived(f.goal):
+                    return None
+                continue
+            return best[2]
+
+    def _arrived(self, goal: tuple[float, float]) -> bool:
+        """At the goal or a searched point without the signal: the next point (True), or the
+        search given up (False)."""
+        if self._points is None:
+            if self.search <= 0:
+                self._give_up("arrived where the goal was, without the signal")
+                return False
+            self._points = [(goal[0] + r * math.cos(2 * math.pi * k / n),
+                             goal[1] + r * math.sin(2 * math.pi * k / n))
+                            for r, n in ((1.0, 6), (2.0, 12)) for k in range(n)]
+            self._home_budget = self._home_steps + self.search
+            self.events.append({"kind": "homing-search", "action": None, "motion": None,
+                                "detail": "arrived where the goal was, without the signal: "
+                                          "searching round it"})
+        elif self._point in self._points:
+            self._points.remove(self._point)
+        if not self._points:
+            self._point = None
+            return True
+        x, y, _ = self.pose
+        self._point = min(self._points, key=lambda p: (math.hypot(p[0] - x, p[1] - y), p))
+        return True
+
+    def _give_up(self, why: str) -> None:
+        self._homing = False
+        self._home_failed = True
+        self.events.append({"kind": "homing-gave-up", "action": None, "motion": None, "detail": why})

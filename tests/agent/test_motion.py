@@ -1,0 +1,273 @@
+"""Motion learned from percepts alone (engine/agent/motion.py; issue 33, item 3).
+
+A planar robot in a box, seen through a made-up sensor (a far landmark's bearing as
+``x``, and the distances to two walls as ``value``s): the learner must find, from the
+scenes alone, that ``left`` and ``right`` turn by 30 degrees (the view back after 12),
+that ``forward`` and ``backward`` drive (``backward`` 4 inches against ``forward``'s 6:
+two thirds of a unit), and must then home from a start it knows to where the goal was.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from engine.agent.motion import DRIVE, TURN, LearnedMotion, _split
+from sbl_lang.terms import Percept, Scene
+
+SIZE = 48.0
+MOVES = {"forward": (6.0, 0.0), "backward": (-4.0, 0.0), "left": (0.0, 30.0), "right": (0.0, -30.0)}
+
+
+class Plane:
+    """A disc robot in a 48 x 48 box: a drive stops at the walls."""
+
+    def __init__(self, pose=(24.0, 24.0, 0.0)):
+        self.pose = pose
+
+    def act(self, action: str) -> Scene:
+        x, y, h = self.pose
+        d, t = MOVES[action]
+        a = math.radians(h)
+        nx = min(max(x + d * math.cos(a), 2.0), SIZE - 2.0)
+        ny = min(max(y + d * math.sin(a), 2.0), SIZE - 2.0)
+        self.pose = (nx, ny, (h + t) % 360.0)
+        return self.scene()
+
+    def scene(self) -> Scene:
+        x, y, h = self.pose
+        # a landmark far to the east seen at a bearing, and range readings to two walls
+        bearing = (-h + 180.0) % 360.0 - 180.0
+        return Scene(None, (
+            Percept("mark", (("x", round(bearing, 1)),)),
+            Percept("east", (("value", round(SIZE - x, 1)),)),
+            Percept("north", (("value", round(SIZE - y, 1)),)),
+        ))
+
+
+def _change(a: Scene, b: Scene) -> dict:
+    out = {}
+    for p in a.percepts:
+        q = b.get(p.name)
+        if q is None:
+            continue
+        for (k, v), (_, w) in zip(p.attrs, q.attrs):
+            out[(p.name, k)] = (float(w) - float(v)) / (360.0 if k == "x" else SIZE)
+    return out
+
+
+def _size(a: Scene, b: Scene) -> float:
+    return sum(abs(v) for v in _change(a, b).values())
+
+
+def _motion(**kw) -> LearnedMotion:
+    return LearnedMotion(_size, _change, _size, radius=0.01, **kw)
+
+
+def _babble(m: LearnedMotion, world: Plane, scene: Scene, limit: int = 200) -> Scene:
+    actions = tuple(MOVES)
+    m.trial_begun(scene)
+    for _ in range(limit):
+        a = m.babble(actions, scene)
+        if a is None:
+            return scene
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+    raise AssertionError("babbling did not end")
+
+
+def test_babbling_learns_turns_drives_and_their_lengths():
+    world = Plane()
+    m = _motion()
+    _babble(m, world, world.scene())
+    assert m.kind["left"][0] == m.kind["right"][0] == TURN
+    assert m.kind["forward"][0] == m.kind["backward"][0] == DRIVE
+    assert m.kind["left"][1] == pytest.approx(12.0, abs=0.3)  # the view back after 12
+    turn_l, _ = m.motion["left"]
+    turn_r, _ = m.motion["right"]
+    assert math.degrees(turn_l) == pytest.approx(30.0, abs=1.0)
+    assert math.degrees(turn_r) == pytest.approx(-30.0, abs=1.0)
+    assert m.motion["forward"] == (0.0, 1.0)  # the unit
+    assert m.motion["backward"][1] == pytest.approx(-4.0 / 6.0, abs=0.08)
+
+
+def test_the_path_integrated_from_a_trial_start_follows_the_robot():
+    world = Plane()
+    m = _motion()
+    scene = _babble(m, world, world.scene())
+    x0, y0, h0 = world.pose
+    m.trial_begun(scene)
+    for a in ("forward", "left", "left", "left", "forward", "backward", "right", "forward"):
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+    x, y, h = m.pose
+    # the robot's displacement in its start frame, in units of forward (6 inches)
+    c, s = math.cos(math.radians(h0)), math.sin(math.radians(h0))
+    dx, dy = (world.pose[0] - x0) / 6.0, (world.pose[1] - y0) / 6.0
+    assert x == pytest.approx(c * dx + s * dy, abs=0.15)
+    assert y == pytest.approx(-s * dx + c * dy, abs=0.15)
+    assert math.degrees(h) == pytest.approx((world.pose[2] - h0 + 180) % 360 - 180, abs=3.0)
+
+
+@pytest.mark.parametrize("search", [0, 48])
+def test_homing_from_a_known_start_goes_to_where_the_goal_was(search):
+    """Homing alone gets within a unit of where the goal was; without the signal there, it
+    gives up (``search`` 0) or searches round it, and gives up within its budget."""
+    world = Plane()
+    m = _motion(arrive=0.5, search=search)
+    scene = _babble(m, world, world.scene())
+    start_pose = world.pose = (10.0, 10.0, 90.0)
+    start = world.scene()
+    m.trial_begun(start)
+    scene = start
+    # trial 1: a way to the goal; the goal signal at the last two poses
+    for a in ("right", "right", "right", "forward", "forward", "left", "left", "left", "forward"):
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+    goal = world.pose[:2]
+    m.on_goal()
+    m.trial_ended(True, 9)
+    # trial 2 from the same start: homing alone gets within a unit of the goal
+    world.pose = start_pose
+    scene = world.scene()
+    m.trial_begun(scene)
+    steps, arrived = 0, None
+    while (a := m.home(lambda a: True, tuple(MOVES))) is not None:
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+        steps += 1
+        if arrived is None and any(e["kind"] == "homing-search" for e in m.events):
+            arrived = (steps - 1, world.pose)
+        assert steps < 9 + 4 + search + 1
+    if search == 0:
+        arrived = (steps, world.pose)
+    assert arrived is not None
+    assert math.dist(arrived[1][:2], goal) < 6.0
+    assert arrived[0] <= 9
+    assert m.events[-1]["kind"] == "homing-gave-up"
+
+
+def test_a_start_not_seen_before_has_no_way_home():
+    world = Plane()
+    m = _motion()
+    _babble(m, world, world.scene())
+    world.pose = (10.0, 10.0, 90.0)
+    m.trial_begun(world.scene())
+    known = m.frame
+    m.on_goal()
+    m.trial_ended(True, 1)
+    world.pose = (40.0, 30.0, 200.0)
+    m.trial_begun(world.scene())
+    assert m.frame is not known and m.frame.goal is None
+    assert m.home(lambda a: True, tuple(MOVES)) is None
+    world.pose = (10.0, 10.0, 90.0)
+    m.trial_begun(world.scene())
+    assert m.frame is known
+
+
+def test_a_goal_that_moved_is_forgotten():
+    world = Plane()
+    m = _motion()
+    _babble(m, world, world.scene())
+    world.pose = (10.0, 10.0, 90.0)
+    m.trial_begun(world.scene())
+    world.act("forward")
+    m.on_goal()
+    m.trial_ended(True, 1)
+    frame = m.frame
+    assert frame.goal is not None
+    m.goal_moved()
+    assert frame.goal is None
+
+
+def test_a_blocked_drive_is_told_by_the_noise_floor():
+    import numpy as np
+
+    from engine.agent import motion
+
+    counts = np.zeros(len(motion._BINS) + 1, dtype=np.int64)
+    assert _split(counts) == 0.0  # nothing seen: never blocked
+    for v in [0.01] * 10 + [0.5] * 90:
+        counts[int(np.searchsorted(motion._BINS, v))] += 1
+    cut = _split(counts)
+    assert 0.01 < cut < 0.5
+
+
+@pytest.mark.parametrize("world, steps", [(None, 160), ("examples/worlds/grid_maze.sbl", 400)])
+def test_the_agent_learns_its_motion_through_its_body_alone(world, steps):
+    """``motion=True`` reads nothing beyond the body (the proxy of test_body.py), learns the
+    turns of each world (the arena's 30 degrees, the grid maze's quarter turns) and is
+    repeatable: the same seed, the same model text and event log."""
+    from engine.agent import Agent, AgentConfig
+    from engine.persist import dumps
+    from tests.agent.test_body import Strict
+    from worlds import load_world
+
+    runs = []
+    for _ in range(2):
+        log: list[dict] = []
+        agent = Agent(Strict(load_world(world)), config=AgentConfig(seed=3, motion=True), log=log.append)
+        agent.run_steps(steps)
+        runs.append((dumps(agent.learner), list(log)))
+        learned = {r["action"]: r for r in log if r["kind"] == "motion-learned" and r["action"]}
+        assert {a for a, r in learned.items() if r["motion"] == "turn"} == {"left", "right"}
+        turn = math.degrees(agent.motion.motion["left"][0])
+        assert turn == pytest.approx(30.0 if world is None else 90.0, abs=3.0)
+        assert agent.motion.motion["forward"] == (0.0, 1.0)
+    assert runs[0] == runs[1]
+
+
+def test_a_new_start_links_to_a_known_one_through_two_places_seen_from_both():
+    """Trial 1 from one start reaches the goal through places; a trial from a new start
+    that meets two of them (the same views: here, the same poses) knows where that goal is
+    from its own start, and homes there."""
+    world = Plane()
+    m = _motion(arrive=0.5, search=0)
+    scene = _babble(m, world, world.scene())
+    ids: dict = {}
+
+    def place(pose):
+        x, y, h = pose
+        return ids.setdefault((round(x), round(y), round(h) % 360), len(ids))
+
+    def walk(actions, scene):
+        for a in actions:
+            after = world.act(a)
+            m.observe(scene, a, after, place(world.pose))
+            scene = after
+        return scene
+
+    world.pose = (10.0, 10.0, 0.0)
+    scene = world.scene()
+    m.trial_begun(scene)
+    scene = walk(["forward"] * 4 + ["left"] * 3 + ["forward"] * 3, scene)
+    goal = world.pose[:2]  # (34, 28)
+    m.on_goal()
+    m.trial_ended(True, 10)
+    world.pose = (28.0, 10.0, 0.0)  # a new start, on the first path's line
+    scene = world.scene()
+    m.trial_begun(scene)
+    assert m.frame.goal is None
+    scene = walk(["forward", "left"], scene)  # (34, 10, 0) and (34, 10, 30): the first's
+    assert any(e["kind"] == "motion-linked" for e in m.events)
+    assert m.frame.goal == pytest.approx((1.0, 3.0), abs=0.1)  # (6, 18) inches from here
+    steps = 0
+    while (a := m.home(lambda a: True, tuple(MOVES))) is not None:
+        scene = walk([a], scene)
+        steps += 1
+        assert steps < 20
+    assert math.dist(world.pose[:2], goal) < 6.0
+
+
+@pytest.mark.parametrize("field, value", [("babble", 2), ("babble", True), ("home_arrive", -1.0),
+                                          ("home_slack", math.inf), ("home_arrive", math.nan)])
+def test_motion_settings_are_checked(field, value):
+    from engine.agent import AgentConfig
+
+    with pytest.raises(ValueError, match=field):
+        AgentConfig(**{field: value})
