@@ -26,14 +26,14 @@ from benchmarks.common import seed_list
 
 
 def run(job: tuple) -> tuple:
-    env, agent, seed, trials = job
+    env, agent, seed, trials, motion = job
     from engine.agent import Agent, AgentConfig, Witness
     from engine.baselines import make_baseline
     from worlds.gym import minigrid_world
 
     world = minigrid_world(f"MiniGrid-{env}-v0")
     if agent == "sbl":
-        runner = Agent(world, config=AgentConfig(seed=seed), witness=Witness(world))
+        runner = Agent(world, config=AgentConfig(seed=seed, motion=motion), witness=Witness(world))
     elif agent == "dyna-q-true":
         runner = make_baseline("dyna-q", world, seed=seed, witness=Witness(world), state="true")
     else:
@@ -51,11 +51,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--agents", default="sbl,q-learning,dyna-q,random")
     ap.add_argument("--privileged", action="store_true", help="also Dyna-Q on the true state")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--motion", action="store_true",
+                    help="the SBL agent with its opt-in learned motion (AgentConfig.motion)")
     args = ap.parse_args(argv)
     lo, hi = (int(x) for x in args.late.split("-"))
     agents = args.agents.split(",") + (["dyna-q-true"] if args.privileged else [])
     for env in args.envs.split(","):  # each environment's table as soon as its runs are done
-        jobs = [(env, a, s, args.trials) for a in agents for s in seed_list(args.seeds)]
+        jobs = [(env, a, s, args.trials, args.motion) for a in agents for s in seed_list(args.seeds)]
         if args.jobs > 1:
             with multiprocessing.Pool(args.jobs) as pool:
                 results = pool.map(run, jobs)

@@ -8,6 +8,7 @@ in a moved one, per seed and over the seeds.
 
     python benchmarks/e7_world.py ["water maze, moved"] [--seeds 1-3]
                                   [--agents sbl,q-learning,dyna-q] [--trials 30] [--save FILE]
+                                  [--motion]
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ def main() -> None:
                     help=f"comma-separated, of: {', '.join(e7.AGENTS + (e7.PRIVILEGED,))}")
     ap.add_argument("--trials", type=int, default=e7.TRIALS, help=f"trials a run (default {e7.TRIALS})")
     ap.add_argument("--save", metavar="FILE", help="write every run to FILE (JSON)")
+    ap.add_argument("--motion", action="store_true",
+                    help="the SBL agent with its opt-in learned motion (AgentConfig.motion)")
     args = ap.parse_args()
     if args.world not in e7.WORLDS:
         ap.error(f"unknown world {args.world!r}; one of: {', '.join(e7.WORLDS)}")
@@ -53,7 +56,8 @@ def main() -> None:
     measured = e7.AFTER_MOVE if moved else tuple(range(e7.LATE_FROM, args.trials + 1))
     what = "trials 4-9 (after the moves)" if moved else f"trials {e7.LATE_FROM}-{args.trials}"
     rows = []
-    tasks = [{"seed": s, "world": args.world, "agent": a, "trials": args.trials} for s in seeds for a in agents]
+    tasks = [{"seed": s, "world": args.world, "agent": a, "trials": args.trials, "motion": args.motion}
+             for s in seeds for a in agents]
     for task in tqdm(tasks, desc="e7", unit="run"):
         row = e7.run_task(task)
         rows.append(row)

@@ -71,6 +71,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --given odometry, a homing setting (HomingConfig in "
                         "engine/given/homing.py), e.g. sweep=0, tour=true or rings=4,8; repeat for "
                         "more (docs/given.md has what each does)")
+    p.add_argument("--motion", action="store_true",
+                   help="learn what each action does (turn or drive, by how much, from babbling "
+                        "at the start of life), integrate the path from each trial's start and "
+                        "home from a start seen before to where the goal was (engine/agent/"
+                        "motion.py; learned from the scenes alone, so within SPEC 3.1; off by "
+                        "default: docs/agent.md has its figures)")
     p.add_argument("-q", "--quiet", action="store_true",
                    help="no progress bar and no line per trial (the summary is still printed)")
     p.set_defaults(func=run)
@@ -259,7 +265,8 @@ def run(args: argparse.Namespace) -> int:
     log = EventLog(out / "events.jsonl" if out is not None else None)
     feedback = Feedback(log=log, trials=trials, steps=steps, quiet=args.quiet, given=given,
                         signal=has_goal)
-    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed), log=feedback.record,
+    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed, motion=args.motion),
+                        log=feedback.record,
                         witness=Witness(world),
                         homing=HomingConfig(**homing) if args.given == "odometry" else None)
     feedback.agent = agent

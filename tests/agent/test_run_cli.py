@@ -60,6 +60,22 @@ def test_the_same_seed_writes_the_same_model_and_event_log(tmp_path, capsys):
     assert (out / "events.jsonl").read_bytes() != texts[0][1]
 
 
+def test_run_with_motion_learns_the_turns_and_homes_from_a_known_start(tmp_path, capsys):
+    """``--motion``: the grid maze's quarter turns learned from its scenes, and a later trial
+    from trial 1's start homed (SPEC 3.1: nothing read but the body; tests/agent/test_motion.py)."""
+    out = tmp_path / "out"
+    code, _, err = _run(["run", MAZE, "--trials", "3", "--seed", "1", "--motion", "--out", str(out),
+                         "-q"], capsys)
+    assert code == 0, err
+    records = [json.loads(x) for x in (out / "events.jsonl").read_text().splitlines()]
+    turns = {r["action"]: r["detail"] for r in records
+             if r["kind"] == "motion-learned" and r["motion"] == "turn"}
+    assert set(turns) == {"left", "right"}
+    assert all("after 4.00" in d for d in turns.values())
+    assert any(r["kind"] == "action" and r["via"] == "home" and r["trial"] > 1 for r in records)
+    assert not any(r["kind"] == "action" and r["via"] == "babble" and r["trial"] > 1 for r in records)
+
+
 def test_run_in_the_arena_writes_a_picture_per_trial(tmp_path, capsys):
     out = tmp_path / "arena"
     code, _stdout, err = _run(["run", "--steps", "25", "--seed", "1", "--out", str(out), "-q"], capsys)
