@@ -238,6 +238,9 @@ def run(args: argparse.Namespace) -> int:
     if homing and args.given != "odometry":
         raise UsageError("--homing: homing settings need --given odometry (the SBL agent is given "
                          "no motions to home on)")
+    if args.motion and args.given is not None:
+        raise UsageError("--motion: the SBL agent's learned motion; --given odometry homes on the "
+                         "motions it is handed instead (use one or the other)")
     try:
         check_settings(homing)
     except ValueError as e:

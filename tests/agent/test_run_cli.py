@@ -76,6 +76,13 @@ def test_run_with_motion_learns_the_turns_and_homes_from_a_known_start(tmp_path,
     assert not any(r["kind"] == "action" and r["via"] == "babble" and r["trial"] > 1 for r in records)
 
 
+def test_motion_with_given_odometry_is_refused_before_the_run(tmp_path, capsys):
+    out = tmp_path / "out"
+    code, _, err = _run(["run", "--motion", "--given", "odometry", "--out", str(out)], capsys)
+    assert code == 2 and "--motion" in err and "Traceback" not in err
+    assert not out.exists()
+
+
 def test_run_in_the_arena_writes_a_picture_per_trial(tmp_path, capsys):
     out = tmp_path / "arena"
     code, _stdout, err = _run(["run", "--steps", "25", "--seed", "1", "--out", str(out), "-q"], capsys)
