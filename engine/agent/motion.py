@@ -153,9 +153,9 @@ class LearnedMotion:
         self.u = 0
         self.valid = False
         self._on_goal: list[tuple[float, float]] = []
-        #: the trial's actions so far and whether each drive was blocked: integrated anew
-        #: once babbling has learned the motions
-        self._trial_log: list[tuple[str, bool]] = []
+        #: the trial's actions so far and the size of each one's change: integrated anew
+        #: (blocked judged then) once babbling has learned the motions
+        self._trial_log: list[tuple[str, float]] = []
         self._homing = False
         self._home_steps = 0
         self._blocked_run = 0
@@ -349,8 +349,8 @@ class LearnedMotion:
     def _replay(self) -> None:
         """The trial's path so far, integrated with what was just learned."""
         self.pose, self.valid, self.u = (0.0, 0.0, 0.0), bool(self.motion), 0
-        for action, blocked in self._trial_log:
-            self._integrate(action, blocked)
+        for action, size in self._trial_log:  # blocked judged now the drives are known
+            self._integrate(action, self.kind.get(action, ("",))[0] == DRIVE and self.blocked(size))
 
     # ---- the life
     def _count(self, size: float) -> None:
@@ -386,7 +386,7 @@ class LearnedMotion:
               and self.blocked(size)):
             self._retry(self._test)  # a wall in the way of the three: not a measure
         if self.babbling:
-            self._trial_log.append((action, blocked))
+            self._trial_log.append((action, size))
         self._integrate(action, blocked)
         if place is not None and self.valid and self.frame is not None:
             self._anchor(self.frame, place)

@@ -271,3 +271,18 @@ def test_motion_settings_are_checked(field, value):
 
     with pytest.raises(ValueError, match=field):
         AgentConfig(**{field: value})
+
+
+def test_drives_babbled_into_a_wall_are_not_integrated_as_moves():
+    """Babbling begins before the drives are known; once they are, the trial's path is
+    integrated anew, and the babbled drives that met a wall count as blocked (before this
+    was fixed the 16 forwards into the wall counted as 16 drives)."""
+    world = Plane((40.0, 24.0, 0.0))  # a forward from here, then the east wall
+    m = _motion()
+    start = world.scene()
+    x0, y0, _ = world.pose
+    _babble(m, world, start)
+    x, y, _ = m.pose
+    dx, dy = (world.pose[0] - x0) / 6.0, (world.pose[1] - y0) / 6.0
+    assert x == pytest.approx(dx, abs=0.3)
+    assert y == pytest.approx(dy, abs=0.3)
