@@ -107,14 +107,14 @@ class LearnedMotion:
     """What the agent learned its actions do, its integrated path, and homing (module docstring).
 
     ``between(a, b)``: the place graph's scene distance; ``change(before, after)``: a
-    scene change as {(object, attribute): scaled difference}; ``size(a, b)``: a change's
-    size, relevance aside; ``radius``: the place radius (a view within it of another is
+    scene change as {(object, attribute): scaled difference}; ``size(a, b[, change])``: a
+    change's size, relevance aside (``change``: the two scenes' change, computed already); ``radius``: the place radius (a view within it of another is
     the same view). The other settings are AgentConfig's ``babble`` and ``home_*``.
     """
 
     def __init__(self, between: Callable[[Scene, Scene], float],
                  change: Callable[[Scene, Scene], dict[tuple[str, str], float]],
-                 size: Callable[[Scene, Scene], float],
+                 size: Callable[..., float],
                  radius: float, babble: int = 16, arrive: float = 0.5, slack: float = 2.0,
                  anchor: bool = True, search: int = 0, link: bool = True):
         self.between, self.change, self.size, self.radius = between, change, size, radius
@@ -193,7 +193,6 @@ class LearnedMotion:
                 step = self._measure(actions, scene)
                 if step is not None:
                     return step
-                self._queue = []
                 self._settle(actions)
                 self._settled = True
                 self._replay()
@@ -368,12 +367,12 @@ class LearnedMotion:
     def observe(self, before: Scene, action: str, after: Scene, place: int | None = None) -> None:
         """One action and what it did: learn its change, integrate the path; at ``place`` (the
         place graph's, of ``after``), anchor the pose (:meth:`_anchor`)."""
-        size = self.size(before, after)
+        ch = self.change(before, after)
+        size = self.size(before, after, ch)
         kind = self.kind.get(action, (None, 0.0))[0]
         if kind == DRIVE:
             self._count(size)
         blocked = kind == DRIVE and self.blocked(size)
-        ch = self.change(before, after)
         s = self._sum.setdefault(action, {})
         for k, v in ch.items():
             s[k] = s.get(k, 0.0) + v
@@ -383,7 +382,7 @@ class LearnedMotion:
         elif self._test is not None and self._test["stage"] == 2 and action == self._test["b"]:
             self._measured(after)
         elif (self._test is not None and self._test["stage"] == 1 and action == self._test["r"]
-              and self.blocked(size)):
+              and blocked):
             self._retry(self._test)  # a wall in the way of the three: not a measure
         if self.babbling:
             self._trial_log.append((action, size))

@@ -341,12 +341,16 @@ class PlaceGraph:
                     out[(self.objects[i], attr)] = float(v)
         return out
 
-    def change_size(self, before: Scene, after: Scene) -> float:
+    def change_size(self, before: Scene, after: Scene,
+                    change: dict[tuple[str, str], float] | None = None) -> float:
         """How much a scene changed, relevance aside: the sum of :meth:`change`'s sizes and
-        ``presence`` for each object seen in one of the two only."""
+        ``presence`` for each object seen in one of the two only (``change``: that of the
+        two scenes, when the caller has it already)."""
         pa, _ = self._padded(*self.vector(before))
         pb, _ = self._padded(*self.vector(after))
-        return (sum(abs(v) for v in self.change(before, after).values())
+        if change is None:
+            change = self.change(before, after)
+        return (sum(abs(v) for v in change.values())
                 + self.presence * float(np.count_nonzero(pa != pb)))
 
     def _padded(self, present: np.ndarray, vals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

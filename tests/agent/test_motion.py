@@ -57,8 +57,8 @@ def _change(a: Scene, b: Scene) -> dict:
     return out
 
 
-def _size(a: Scene, b: Scene) -> float:
-    return sum(abs(v) for v in _change(a, b).values())
+def _size(a: Scene, b: Scene, change: dict | None = None) -> float:
+    return sum(abs(v) for v in (_change(a, b) if change is None else change).values())
 
 
 def _motion(**kw) -> LearnedMotion:
