@@ -13,7 +13,11 @@ from the scenes") says the same for a user, with the figures.
   number where the view comes back exactly): one turn is ``2 pi / k`` of heading.
   An action that changes the view but never brings it back within ``babble`` is a
   *drive*; one that changes nothing is *still*. The first turn and the first drive
-  the body lists are the units.
+  the body lists are the units. What babbling concluded is checked against the life:
+  a drive that moves the view past the noise in under a quarter of its uses is still
+  after all (babbled, it acted once, as picking up what lay ahead), a still action
+  that does in half or more is a drive (babbled, it faced a wall); the units are then
+  settled again and what was integrated in the old ones forgotten.
 - **Directions and lengths.** Another turn's direction is its mean scene change's
   against the first turn's (every measured attribute of every object seen before
   and after). Another drive's length is measured against the first: two of the
@@ -66,6 +70,9 @@ _SPLIT_EVERY = 20
 #: a drive moved nowhere when its change is at most _NOISE times the _LOW quantile of the
 #: drives' changes (those of drives into a wall, the sensors' noise, are the low ones)
 _NOISE, _LOW = 2.5, 0.05
+#: babbling's kinds checked every _CHECK_EVERY uses (a drive that moved the view in under
+#: _DRIVE_LOW of its uses is still; a still action that did in _STILL_HIGH or more, a drive)
+_CHECK_EVERY, _DRIVE_LOW, _STILL_HIGH = 20, 0.25, 0.5
 #: the drives' change sizes over the life, counted in bins of a tenth of a decade
 _BINS = np.logspace(-5, 3, 81)
 
@@ -146,6 +153,10 @@ class LearnedMotion:
         self._test: dict | None = None
         self._lengths: dict[str, float | None] = {}
         self._settled = False
+        #: after babbling, per drive or still action: its uses and those that moved the view
+        #: past the noise (:meth:`_check`); the actions babbling settled with
+        self._checks: dict[str, tuple[int, int]] = {}
+        self._actions: tuple[str, ...] = ()
         self._run: Babble | None = None
         self.frames: list[Frame] = []
         self.frame: Frame | None = None
@@ -193,6 +204,7 @@ class LearnedMotion:
                 step = self._measure(actions, scene)
                 if step is not None:
                     return step
+                self._actions = tuple(actions)
                 self._settle(actions)
                 self._settled = True
                 self._replay()
@@ -386,11 +398,43 @@ class LearnedMotion:
             self._retry(self._test)  # a wall in the way of the three: not a measure
         if self.babbling:
             self._trial_log.append((action, size))
+        elif kind in (DRIVE, STILL) and self._check(action, kind, size):
+            return  # relearned: the path is lost until the next trial
         self._integrate(action, blocked)
         if place is not None and self.valid and self.frame is not None:
             self._anchor(self.frame, place)
             if self.link and self.frame.goal is None:
                 self._link(self.frame, place)
+
+    def _check(self, action: str, kind: str, size: float) -> bool:
+        """What babbling concluded, checked against the life: every ``_CHECK_EVERY`` uses of
+        a drive or a still action, a drive that moved the view past the noise in under
+        ``_DRIVE_LOW`` of its uses is still after all (it acted once while babbled, as picking
+        up what lay ahead), a still one that did in ``_STILL_HIGH`` or more is a drive (it
+        faced a wall while babbled). Then the units are settled again, every start's goal
+        and places are forgotten (they were in the old units) and the path is lost until
+        the next trial (True)."""
+        n, moved = self._checks.get(action, (0, 0))
+        n, moved = n + 1, moved + int(not self.blocked(size))
+        self._checks[action] = (n, moved)
+        if n % _CHECK_EVERY:
+            return False
+        share = moved / n
+        new = (STILL if kind == DRIVE and share < _DRIVE_LOW
+               else DRIVE if kind == STILL and share >= _STILL_HIGH else None)
+        if new is None:
+            return False
+        self.kind[action] = (new, 0.0)
+        self._checks[action] = (0, 0)
+        self._lengths.clear()  # measured against a unit that may be another now
+        self.events.append({"kind": "motion-learned", "action": action, "motion": new,
+                            "detail": f"{action}: a {new} after all (the view moved past the "
+                                      f"noise in {moved} of its {n} uses)"})
+        self._settle(self._actions)
+        for f in self.frames:
+            f.goal, f.fails, f.places = None, 0, {}
+        self.valid = self._homing = False
+        return True
 
     def _anchor(self, f: Frame, place: int) -> None:
         """A place seen from this start before with a pose integrated over fewer actions than

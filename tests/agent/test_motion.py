@@ -286,3 +286,64 @@ def test_drives_babbled_into_a_wall_are_not_integrated_as_moves():
     dx, dy = (world.pose[0] - x0) / 6.0, (world.pose[1] - y0) / 6.0
     assert x == pytest.approx(dx, abs=0.3)
     assert y == pytest.approx(dy, abs=0.3)
+
+
+class Hands(Plane):
+    """The plane with a hand: ``pickup`` takes the token lying ahead once; after that it
+    changes nothing (an action that acts once, not a drive)."""
+
+    def __init__(self, pose=(24.0, 24.0, 0.0)):
+        super().__init__(pose)
+        self.held = False
+
+    def act(self, action: str) -> Scene:
+        if action == "pickup":
+            self.held = True
+            return self.scene()
+        return super().act(action)
+
+    def scene(self) -> Scene:
+        s = super().scene()
+        token = Percept("token", (("value", 1.0 if self.held else 0.0),))
+        return Scene(None, (*s.percepts, token))
+
+
+def _live(m: LearnedMotion, world: Plane, actions: tuple[str, ...], steps: int, seed: int = 0) -> None:
+    import random
+
+    rng = random.Random(seed)
+    scene = world.scene()
+    for _ in range(steps):
+        a = rng.choice(actions)
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+
+
+def test_what_babbling_concluded_is_checked_against_the_life():
+    """Babbled facing a wall, ``forward`` changed nothing (still); ``pickup`` changed the view
+    at its first step and never after (a drive, by babbling alone). Their later uses
+    correct both: forward moves the view in most of them, pickup in none, so forward is
+    a drive after all (the unit, being listed first) and pickup still."""
+    world = Hands((46.0, 24.0, 0.0))  # facing the east wall
+    actions = (*MOVES, "pickup")
+    m = _motion()
+    scene = world.scene()
+    m.trial_begun(scene)
+    for _ in range(300):
+        a = m.babble(actions, scene)
+        if a is None:
+            break
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+    assert m.kind["forward"][0] == "still"
+    assert m.kind["pickup"][0] == DRIVE
+    world.pose = (24.0, 24.0, 0.0)
+    _live(m, world, actions, 400)
+    assert m.kind["forward"][0] == DRIVE
+    assert m.kind["pickup"][0] == "still"
+    assert m.motion["forward"] == (0.0, 1.0)
+    assert m.motion["backward"][1] < 0
+    relearned = [e["detail"] for e in m.events if "after all" in (e["detail"] or "")]
+    assert len(relearned) == 2, relearned
