@@ -384,7 +384,8 @@ class LearnedMotion:
         kind = self.kind.get(action, (None, 0.0))[0]
         if kind == DRIVE:
             self._count(size)
-        blocked = kind == DRIVE and self.blocked(size)
+        quiet = kind in (DRIVE, STILL) and self.blocked(size)  # the view moved by the noise alone
+        blocked = kind == DRIVE and quiet
         s = self._sum.setdefault(action, {})
         for k, v in ch.items():
             s[k] = s.get(k, 0.0) + v
@@ -398,7 +399,7 @@ class LearnedMotion:
             self._retry(self._test)  # a wall in the way of the three: not a measure
         if self.babbling:
             self._trial_log.append((action, size))
-        elif kind in (DRIVE, STILL) and self._check(action, kind, size):
+        elif kind in (DRIVE, STILL) and self._check(action, kind, not quiet):
             return  # relearned: the path is lost until the next trial
         self._integrate(action, blocked)
         if place is not None and self.valid and self.frame is not None:
@@ -406,16 +407,16 @@ class LearnedMotion:
             if self.link and self.frame.goal is None:
                 self._link(self.frame, place)
 
-    def _check(self, action: str, kind: str, size: float) -> bool:
+    def _check(self, action: str, kind: str, moved_now: bool) -> bool:
         """What babbling concluded, checked against the life: every ``_CHECK_EVERY`` uses of
         a drive or a still action, a drive that moved the view past the noise in under
         ``_DRIVE_LOW`` of its uses is still after all (it acted once while babbled, as picking
         up what lay ahead), a still one that did in ``_STILL_HIGH`` or more is a drive (it
         faced a wall while babbled). Then the units are settled again, every start's goal
         and places are forgotten (they were in the old units) and the path is lost until
-        the next trial (True)."""
+        the next trial (True). ``moved_now``: this use moved the view past the noise."""
         n, moved = self._checks.get(action, (0, 0))
-        n, moved = n + 1, moved + int(not self.blocked(size))
+        n, moved = n + 1, moved + int(moved_now)
         self._checks[action] = (n, moved)
         if n % _CHECK_EVERY:
             return False

@@ -65,8 +65,8 @@ def _motion(**kw) -> LearnedMotion:
     return LearnedMotion(_size, _change, _size, radius=0.01, **kw)
 
 
-def _babble(m: LearnedMotion, world: Plane, scene: Scene, limit: int = 200) -> Scene:
-    actions = tuple(MOVES)
+def _babble(m: LearnedMotion, world: Plane, scene: Scene, limit: int = 200,
+            actions: tuple[str, ...] = tuple(MOVES)) -> Scene:
     m.trial_begun(scene)
     for _ in range(limit):
         a = m.babble(actions, scene)
@@ -328,15 +328,7 @@ def test_what_babbling_concluded_is_checked_against_the_life():
     world = Hands((46.0, 24.0, 0.0))  # facing the east wall
     actions = (*MOVES, "pickup")
     m = _motion()
-    scene = world.scene()
-    m.trial_begun(scene)
-    for _ in range(300):
-        a = m.babble(actions, scene)
-        if a is None:
-            break
-        after = world.act(a)
-        m.observe(scene, a, after)
-        scene = after
+    _babble(m, world, world.scene(), limit=300, actions=actions)
     assert m.kind["forward"][0] == "still"
     assert m.kind["pickup"][0] == DRIVE
     world.pose = (24.0, 24.0, 0.0)
