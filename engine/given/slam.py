@@ -99,6 +99,10 @@ class SlamConfig:
     #: past the window (some poses held), a descent stops when a step gains less than this
     #: share of the cost (1e-6 within the window)
     past_gain: float = 1e-3
+    #: past the window, a descent stops after this many damped linear solves, those whose
+    #: step was rejected too, so that a trial's end costs at most so many solves of its span
+    #: however much the map's observations disagree (0: only ``iterations`` bounds it)
+    past_solves: int = 8
 
 
 @dataclass
@@ -619,12 +623,19 @@ class Slam:
         damping = 1e-3
         r, J = f(x, True)
         cost, w = self._loss(r, loss)
+        budget = self.config.past_solves if held and self.config.past_solves else -1
         for _ in range(self.config.iterations):
+            if budget == 0:
+                break
             JW = J.T.multiply(w).tocsr()
             A = (JW @ J).tocsc()
             g = JW @ r
             scale = A.diagonal() + 1e-6
+            lowered = False
             for _ in range(8):
+                if budget == 0:
+                    break
+                budget -= 1
                 if held:
                     trial = x.copy()
                     trial[held:] -= spsolve((A + diags(damping * scale)).tocsc(), g)
@@ -633,10 +644,11 @@ class Slam:
                 new_cost, _ = self._loss(f(trial, False)[0], loss)
                 if new_cost < cost:
                     damping = max(damping / 3, 1e-7)
+                    lowered = True
                     break
                 damping *= 10
-            else:
-                break  # no step lowers the cost: a minimum
+            if not lowered:
+                break  # no step lowers the cost (a minimum), or the solves ran out
             x, done = trial, cost - new_cost < (self.config.past_gain if held else 1e-6) * cost
             r, J = f(x, True)
             cost, w = self._loss(r, loss)

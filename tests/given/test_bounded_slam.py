@@ -233,3 +233,39 @@ def test_past_the_window_a_descent_stops_sooner_and_lands_where_the_long_one_doe
     err_a = np.hypot(*(a[:, :2] - truth[:, :2]).T).mean()
     err_b = np.hypot(*(b[:, :2] - truth[:, :2]).T).mean()
     assert err_b < err_a + 0.5  # inches: as near the true poses
+
+
+def test_past_the_window_no_descent_runs_more_linear_solves_than_past_solves(monkeypatch):
+    """``past_solves``: past the window a descent stops after that many damped linear solves
+    (rejected steps count), so a trial's end is bounded however long Levenberg-Marquardt
+    would creep where the observations disagree; without the bound (0) the same life's
+    descents run longer (the test can fail), and within the window nothing is bounded."""
+    most: dict[int, int] = {}
+    for cap in (0, 3):
+        per: list[int] = []
+        count = [0]
+        real, descend = S.spsolve, Slam._descend
+
+        def counting(*a, _real=real, _count=count, **k):
+            _count[0] += 1
+            return _real(*a, **k)
+
+        def counted(self, f, x, loss, held=0, _descend=descend, _per=per, _count=count):
+            _count[0] = 0
+            out = _descend(self, f, x, loss, held)
+            if held:
+                _per.append(_count[0])
+            return out
+
+        monkeypatch.setattr(S, "spsolve", counting)
+        monkeypatch.setattr(Slam, "_descend", counted)
+        rng = np.random.default_rng(4)
+        slam = Slam(SlamConfig(window=WINDOW, past_solves=cap))
+        for _ in range(8):  # guesses bent 0.3 degrees an action: long descents
+            _drive(rng, slam, (0.0, 0.0, 0.0), 40, goal=(8.0, 8.0), bend=0.3)
+            slam.solve()
+        monkeypatch.setattr(S, "spsolve", real)
+        monkeypatch.setattr(Slam, "_descend", descend)
+        assert per  # the life went past the window
+        most[cap] = max(per)
+    assert most[3] <= 3 < most[0]
