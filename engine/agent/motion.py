@@ -12,8 +12,10 @@ from the scenes") says the same for a user, with the figures.
   off the distances either side of the nearest, as the vertex of a V; a whole
   number where the view comes back exactly): one turn is ``2 pi / k`` of heading.
   An action that changes the view but never brings it back within ``babble`` is a
-  *drive*; one that changes nothing is *still*. The first turn and the first drive
-  the body lists are the units. What babbling concluded is checked against the life:
+  *drive*; one that changes nothing is *still*. A run at ``babble`` whose view has come
+  nearer the first for three steps goes on (four times ``babble`` at most): a turn of
+  less than ``2 pi / babble``. The first turn and the first drive the body lists are the
+  units. What babbling concluded is checked against the life:
   a drive that moves the view past the noise in under a quarter of its uses is still
   after all (babbled, it acted once, as picking up what lay ahead), a still action
   that does in half or more is a drive (babbled, it faced a wall); the units are then
@@ -73,6 +75,9 @@ _NOISE, _LOW = 2.5, 0.05
 #: babbling's kinds checked every _CHECK_EVERY uses (a drive that moved the view in under
 #: _DRIVE_LOW of its uses is still; a still action that did in _STILL_HIGH or more, a drive)
 _CHECK_EVERY, _DRIVE_LOW, _STILL_HIGH = 20, 0.25, 0.5
+#: a run at the babble limit whose view came nearer the first for three steps, and to under
+#: _COMING of the farthest, goes on (to _EXTEND times the limit at most): a small turn's
+_EXTEND, _COMING = 4, 0.6
 #: the drives' change sizes over the life, counted in bins of a tenth of a decade
 _BINS = np.logspace(-5, 3, 81)
 
@@ -228,6 +233,9 @@ class LearnedMotion:
             i = int(np.argmin(d[1:])) + 1 if k > 1 else 0
             if i + 1 < k and d[i] < 0.3 * max(d[:i]):
                 self._learned(run.action, TURN, self._period(d, i))
+            elif (k < _EXTEND * self.babble_limit and d[-1] < d[-2] < d[-3]
+                  and d[-1] < _COMING * max(d)):
+                return  # the view is coming back (a turn of more than ``babble`` a revolution)
             else:
                 self._learned(run.action, DRIVE if max(d) > 0 else STILL, 0.0)
 

@@ -198,11 +198,14 @@ def test_a_blocked_drive_is_told_by_the_noise_floor():
     assert 0.01 < cut < 0.5
 
 
-@pytest.mark.parametrize("world, steps", [(None, 160), ("examples/worlds/grid_maze.sbl", 400)])
-def test_the_agent_learns_its_motion_through_its_body_alone(world, steps):
+@pytest.mark.parametrize("world, steps, degrees", [
+    (None, 160, 30.0), ("examples/worlds/grid_maze.sbl", 400, 90.0),
+    ("examples/worlds/lab.sbl", 200, 20.0)])  # a world no setting was chosen on
+def test_the_agent_learns_its_motion_through_its_body_alone(world, steps, degrees):
     """``motion=True`` reads nothing beyond the body (the proxy of test_body.py), learns the
-    turns of each world (the arena's 30 degrees, the grid maze's quarter turns) and is
-    repeatable: the same seed, the same model text and event log."""
+    turns of each world (the arena's 30 degrees, the grid maze's quarter turns, the lab's
+    robot's 20 degrees, as their world files set them) and is repeatable: the same seed,
+    the same model text and event log."""
     from engine.agent import Agent, AgentConfig
     from engine.persist import dumps
     from tests.agent.test_body import Strict
@@ -217,7 +220,7 @@ def test_the_agent_learns_its_motion_through_its_body_alone(world, steps):
         learned = {r["action"]: r for r in log if r["kind"] == "motion-learned" and r["action"]}
         assert {a for a, r in learned.items() if r["motion"] == "turn"} == {"left", "right"}
         turn = math.degrees(agent.motion.motion["left"][0])
-        assert turn == pytest.approx(30.0 if world is None else 90.0, abs=3.0)
+        assert turn == pytest.approx(degrees, abs=3.0)
         assert agent.motion.motion["forward"] == (0.0, 1.0)
     assert runs[0] == runs[1]
 
