@@ -49,7 +49,9 @@ def test_the_proxy_catches_a_read_of_the_motions_the_lens_the_pose_and_the_oracl
             getattr(strict, name)
 
 
-@pytest.mark.parametrize("world, steps", [(None, 120), ("examples/worlds/grid_maze.sbl", 400)])
+@pytest.mark.parametrize("world, steps", [
+    (None, 120), ("examples/worlds/grid_maze.sbl", 400),
+    ("examples/worlds/lab.sbl", 120), ("examples/worlds/grid_6x3.sbl", 400)])  # not tuned on
 def test_the_default_agent_lives_through_its_body_alone(world, steps):
     strict = Strict(load_world(world))
     log: list[dict] = []
@@ -59,7 +61,7 @@ def test_the_default_agent_lives_through_its_body_alone(world, steps):
     assert {"act", "reset", "actions", "goal"} <= set(strict.reads)
     # the records the agent cannot know are left empty for a harness's witness to fill
     assert all(t.oracle is None and t.start == "" for t in trials)
-    if world is not None:  # the grid maze is small: the platform is found by exploring
+    if world == "examples/worlds/grid_maze.sbl":  # small: the platform is found by exploring
         assert any(t.reached for t in trials)
         assert any(r["kind"] == "goal-added" for r in log)
 
