@@ -120,8 +120,8 @@ class LearnedMotion:
 
     ``between(a, b)``: the place graph's scene distance; ``change(before, after)``: a
     scene change as {(object, attribute): scaled difference}; ``size(a, b[, change])``: a
-    change's size, relevance aside (``change``: the two scenes' change, computed already); ``radius``: the place radius (a view within it of another is
-    the same view). The other settings are AgentConfig's ``babble`` and ``home_*``.
+    change's size, relevance aside (``change``: the two scenes' change, computed already);
+    ``radius``: the place radius (a view within it of another is the same view). The other settings are AgentConfig's ``babble`` and ``home_*``.
     """
 
     def __init__(self, between: Callable[[Scene, Scene], float],
@@ -235,7 +235,7 @@ class LearnedMotion:
                 self._learned(run.action, TURN, self._period(d, i))
             elif (k < _EXTEND * self.babble_limit and d[-1] < d[-2] < d[-3]
                   and d[-1] < _COMING * max(d)):
-                return  # the view is coming back (a turn of more than ``babble`` a revolution)
+                return  # the view is coming back: a turn that takes more than ``babble`` a revolution
             else:
                 self._learned(run.action, DRIVE if max(d) > 0 else STILL, 0.0)
 

@@ -625,8 +625,6 @@ class Slam:
         cost, w = self._loss(r, loss)
         budget = self.config.past_solves if held and self.config.past_solves else -1
         for _ in range(self.config.iterations):
-            if budget == 0:
-                break
             JW = J.T.multiply(w).tocsr()
             A = (JW @ J).tocsc()
             g = JW @ r
@@ -650,10 +648,10 @@ class Slam:
             if not lowered:
                 break  # no step lowers the cost (a minimum), or the solves ran out
             x, done = trial, cost - new_cost < (self.config.past_gain if held else 1e-6) * cost
+            if done or budget == 0:
+                break  # converged, or the solves ran out: no Jacobian at x is needed
             r, J = f(x, True)
             cost, w = self._loss(r, loss)
-            if done:
-                break
         return x
 
     def _store(self, x: np.ndarray, shape: Solution) -> None:
