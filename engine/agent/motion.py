@@ -24,9 +24,12 @@ from the scenes") says the same for a user, with the figures.
   against the first turn's (every measured attribute of every object seen before
   and after). Another drive's length is measured against the first: two of the
   first (off a wall), three more, then the other until the view before the three
-  comes back nearest (``m`` of them: 3 / m of the first's, the other way); where it
-  does not come back (a wall slid along), twice more after half a turn, then the
-  mean changes decide (their direction and the ratio of their sizes).
+  comes back nearest (``m`` of them: 3 / m of the first's, the other way), measured
+  ``_MEASURES`` (3) times, each facing the other way from the last, the median kept (one
+  measure's return is off by a repetition or so in the noise; one that comes back exactly,
+  in a world without noise, is taken at once); where it does not come back (a wall slid
+  along), twice more after half a turn, then the mean changes decide (their direction and
+  the ratio of their sizes).
 - **Blocked.** A drive that met a wall changes the view by the sensors' noise alone:
   the lowest of the drives' changes. One whose change is at most 2.5 times the 5th
   percentile of every drive's over the life (counted in bins a tenth of a decade
@@ -78,6 +81,9 @@ _CHECK_EVERY, _DRIVE_LOW, _STILL_HIGH = 20, 0.25, 0.5
 #: a run at the babble limit whose view came nearer the first for three steps, and to under
 #: _COMING of the farthest, goes on (to _EXTEND times the limit at most): a small turn's
 _EXTEND, _COMING = 4, 0.6
+#: each other drive's length measured this many times (facing the other way each time), the
+#: median kept: one measure's view-return is off by a repetition or so in the noise
+_MEASURES = 3
 #: the drives' change sizes over the life, counted in bins of a tenth of a decade
 _BINS = np.logspace(-5, 3, 81)
 
@@ -157,6 +163,7 @@ class LearnedMotion:
         self._tests: list[str] | None = None
         self._test: dict | None = None
         self._lengths: dict[str, float | None] = {}
+        self._samples: dict[str, list[float]] = {}
         self._settled = False
         #: after babbling, per drive or still action: its uses and those that moved the view
         #: past the noise (:meth:`_check`); the actions babbling settled with
@@ -287,13 +294,23 @@ class LearnedMotion:
         elif k >= 12:
             done = 0.0
         if done is not None:
-            self._lengths[t["b"]] = -3.0 / done if done > 0 else None
+            b = t["b"]
+            if done > 0:
+                self._samples.setdefault(b, []).append(-3.0 / done)
+            got = self._samples.get(b, [])
+            self._lengths[b] = float(np.median(got)) if got else None
             self._test = None
             if done == 0.0:  # a wall in the way, perhaps: again
                 self._retry(t)
+            elif len(got) < _MEASURES and d[-2] > 0.0:  # again (unless exact), facing the other way
+                turn = next((p for k, p in self.kind.values() if k == TURN), 0.0)
+                if turn:
+                    t.update(stage=0, n=0, tries=0, turns=round(turn / 2))
+                    self._test = t
 
     def _retry(self, t: dict) -> None:
-        """The measure again after half a turn's period, twice at most."""
+        """The measure again after half a turn's period, twice at most (a measure that came
+        back starts the count again)."""
         turn = next((p for k, p in self.kind.values() if k == TURN), 0.0)
         self._test = None
         if t["tries"] < 2 and turn:
