@@ -127,7 +127,8 @@ class LearnedMotion:
     ``between(a, b)``: the place graph's scene distance; ``change(before, after)``: a
     scene change as {(object, attribute): scaled difference}; ``size(a, b[, change])``: a
     change's size, relevance aside (``change``: the two scenes' change, computed already);
-    ``radius``: the place radius (a view within it of another is the same view). The other settings are AgentConfig's ``babble`` and ``home_*``.
+    ``radius``: the place radius (a view within it of another is the same view). The other
+    settings are AgentConfig's ``babble`` and ``home_*``.
     """
 
     def __init__(self, between: Callable[[Scene, Scene], float],
@@ -162,7 +163,7 @@ class LearnedMotion:
         #: lengths found (None: it does not undo the first; its mean change decides)
         self._tests: list[str] | None = None
         self._test: dict | None = None
-        self._lengths: dict[str, float | None] = {}
+        #: drive -> its lengths measured so far against the first (the median is used)
         self._samples: dict[str, list[float]] = {}
         self._settled = False
         #: after babbling, per drive or still action: its uses and those that moved the view
@@ -294,27 +295,21 @@ class LearnedMotion:
         elif k >= 12:
             done = 0.0
         if done is not None:
-            b = t["b"]
             if done > 0:
-                self._samples.setdefault(b, []).append(-3.0 / done)
-            got = self._samples.get(b, [])
-            self._lengths[b] = float(np.median(got)) if got else None
+                self._samples.setdefault(t["b"], []).append(-3.0 / done)
             self._test = None
             if done == 0.0:  # a wall in the way, perhaps: again
                 self._retry(t)
-            elif len(got) < _MEASURES and d[-2] > 0.0:  # again (unless exact), facing the other way
-                turn = next((p for k, p in self.kind.values() if k == TURN), 0.0)
-                if turn:
-                    t.update(stage=0, n=0, tries=0, turns=round(turn / 2))
-                    self._test = t
+            elif len(self._samples[t["b"]]) < _MEASURES and d[-2] > 0.0:
+                self._retry(t, again=True)  # not exact: measured again, facing the other way
 
-    def _retry(self, t: dict) -> None:
-        """The measure again after half a turn's period, twice at most (a measure that came
-        back starts the count again)."""
+    def _retry(self, t: dict, again: bool = False) -> None:
+        """The measure again after half a turn's period: twice at most after a wall in the way;
+        ``again``, a measure that came back repeated (the count of tries starts anew)."""
         turn = next((p for k, p in self.kind.values() if k == TURN), 0.0)
         self._test = None
-        if t["tries"] < 2 and turn:
-            t.update(stage=0, n=0, tries=t["tries"] + 1, turns=round(turn / 2))
+        if (again or t["tries"] < 2) and turn:
+            t.update(stage=0, n=0, tries=0 if again else t["tries"] + 1, turns=round(turn / 2))
             self._test = t
 
     @staticmethod
@@ -367,8 +362,8 @@ class LearnedMotion:
             if ref[kind] is None:
                 ref[kind] = a
                 sign, size = 1.0, 1.0
-            elif kind == DRIVE and self._lengths.get(a) is not None:
-                sign, size = -1.0, -float(self._lengths[a])  # type: ignore[arg-type]
+            elif kind == DRIVE and self._samples.get(a):
+                sign, size = -1.0, -float(np.median(self._samples[a]))
             else:
                 c, ratio = cos_norm(mean(a), mean(ref[kind]))
                 if abs(c) < 0.3:
@@ -452,7 +447,7 @@ class LearnedMotion:
             return False
         self.kind[action] = (new, 0.0)
         self._checks[action] = (0, 0)
-        self._lengths.clear()  # measured against a unit that may be another now
+        self._samples.clear()  # measured against a unit that may be another now
         self.events.append({"kind": "motion-learned", "action": action, "motion": new,
                             "detail": f"{action}: a {new} after all (the view moved past the "
                                       f"noise in {moved} of its {n} uses)"})
