@@ -124,7 +124,9 @@ class AgentConfig:
     ``home_slack`` times the way's cost; ``home_anchor``: a place seen from the same start
     with a pose integrated over fewer actions corrects the pose; ``home_search``: arrived
     without the signal, this many actions searching round (0: off); ``home_link``: a start
-    that knows no goal learns one from another start's, through two places both saw.
+    that knows no goal learns one from another start's, through two places both saw;
+    ``home_ahead`` (off): a forward that ends against what is ahead is integrated as far as
+    that was, read from the percept the agent learned measures it (motion.py's ``Ahead``).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -161,6 +163,7 @@ class AgentConfig:
     home_anchor: bool = True
     home_search: int = 0
     home_link: bool = True
+    home_ahead: bool = False
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -317,7 +320,8 @@ class Agent:
         self.motion = (LearnedMotion(places.between, places.change, places.change_size,
                                      c.plan.place_radius, babble=c.babble, arrive=c.home_arrive,
                                      slack=c.home_slack, anchor=c.home_anchor,
-                                     search=c.home_search, link=c.home_link)
+                                     search=c.home_search, link=c.home_link,
+                                     ahead=c.home_ahead)
                        if c.motion else None)
         if self.motion is not None:
             self.planner.places.renumbered.append(self.motion.renumber)

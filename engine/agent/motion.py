@@ -30,6 +30,13 @@ from the scenes") says the same for a user, with the figures.
   in a world without noise, is taken at once); where it does not come back (a wall slid
   along), twice more after half a turn, then the mean changes decide (their direction and
   the ratio of their sizes).
+- **How far ahead** (``ahead``, off by default: :class:`Ahead`). A drive judged blocked
+  leaves the agent against what is ahead; the drives after it on the same heading say how
+  far from it each scene was, and the percept attribute a straight line fits best reads
+  that distance in any scene. A forward that ends against it (under a quarter of a drive
+  away) moved only as far as it was, not a whole drive (arena seeds 1, 3, 5, 6: the error
+  of such drives' lengths 0.10 against 0.43 of a forward; the E5 figure did not follow,
+  docs/notes/sbl-agent.md).
 - **Blocked.** A drive that met a wall changes the view by the sensors' noise alone:
   the lowest of the drives' changes. One whose change is at most 2.5 times the 5th
   percentile of every drive's over the life (counted in bins a tenth of a decade
@@ -84,6 +91,11 @@ _EXTEND, _COMING = 4, 0.6
 #: each other drive's length measured this many times (facing the other way each time), the
 #: median kept: one measure's view-return is off by a repetition or so in the noise
 _MEASURES = 3
+#: the distance ahead (class Ahead): examples kept, refitted every so many, kept only up to
+#: so many unit drives away, and the line's fit needed to use it
+_AHEAD_KEEP, _AHEAD_EVERY, _AHEAD_REACH, _AHEAD_FIT = 400, 8, 1.5, 0.6
+#: a drive whose scene after is under this many unit drives from what is ahead ran into it
+_AHEAD_AT = 0.25
 #: the drives' change sizes over the life, counted in bins of a tenth of a decade
 _BINS = np.logspace(-5, 3, 81)
 
@@ -121,6 +133,104 @@ class Babble:
     dists: list[float] = field(default_factory=list)
 
 
+class Ahead:
+    """How far the agent is from what its unit drive runs into, learned from the scenes.
+
+    A drive judged blocked leaves the agent against what is ahead (0 units of the unit
+    drive away); each free drive after it on the same heading moves that distance by its
+    length (a backward drive away from it, a forward towards it, 0 at least), and a turn
+    loses it. Every scene so placed is an example; the percept attribute whose value a
+    straight line through the examples a unit or nearer fits best (R^2 at least
+    ``_AHEAD_FIT``, seen in nearly all of them) says how far ahead the wall is in any scene
+    (None: past what the examples reach). Nothing is assumed of which sensor it is.
+    """
+
+    def __init__(self) -> None:
+        self.s: float | None = None
+        self.examples: list[tuple[dict[tuple[str, str], float], float]] = []
+        self.fit: tuple[tuple[str, str], float, float, float] | None = None
+        self._new = 0
+
+    @staticmethod
+    def values(scene: Scene) -> dict[tuple[str, str], float]:
+        return {(p.name, k): float(v) for p in scene.percepts for k, v in p.attrs}
+
+    def distance(self, scene: Scene) -> float | None:
+        """How far ahead what a unit drive would run into is, in unit drives (None: not known)."""
+        if self.fit is None:
+            return None
+        key, slope, icpt, top = self.fit
+        v = self.values(scene).get(key)
+        if v is None:
+            return None
+        d = icpt + slope * v
+        return None if d > top else max(d, 0.0)
+
+    def step(self, before: Scene, after: Scene, turn: float, length: float, blocked: bool) -> None:
+        """What one action says of the distance ahead (``length``: the drive's, 0 for a turn)."""
+        if turn:
+            self.s = None
+            return
+        if not length:
+            return
+        if blocked:
+            if length > 0:
+                self.s = 0.0
+                self._add(before, 0.0)
+        elif self.s is not None:
+            self.s = max(self.s - length, 0.0)
+        if self.s is not None and self.s <= _AHEAD_REACH:
+            self._add(after, self.s)
+        elif self.s is not None:
+            self.s = None
+
+    def _add(self, scene: Scene, s: float) -> None:
+        self.examples.append((self.values(scene), s))
+        del self.examples[:-_AHEAD_KEEP]
+        self._new += 1
+        if self._new >= _AHEAD_EVERY:
+            self._new = 0
+            self._refit()
+
+    @staticmethod
+    def _line(v: np.ndarray, y: np.ndarray) -> tuple[float, float, float] | None:
+        """A straight line y ~ v by least squares, fitted again without the tenth of the
+        points farthest from it (a drive judged blocked that was not): (R^2 of the kept
+        points, slope, intercept); None when v does not vary."""
+        if np.ptp(v) <= 0:
+            return None
+        slope, icpt = np.polyfit(v, y, 1)
+        keep = np.argsort(np.abs(y - (icpt + slope * v)), kind="stable")[: max(2, int(0.9 * len(v)))]
+        v, y = v[keep], y[keep]
+        if np.ptp(v) <= 0:
+            return None
+        slope, icpt = np.polyfit(v, y, 1)
+        total = float(np.sum((y - y.mean()) ** 2))
+        if total <= 0:
+            return None
+        return 1.0 - float(np.sum((y - (icpt + slope * v)) ** 2)) / total, float(slope), float(icpt)
+
+    def _refit(self) -> None:
+        ex = self.examples
+        levels = {round(s, 2) for _, s in ex}
+        if len(ex) < _AHEAD_EVERY or len(levels) < 2:
+            return
+        keys: dict[tuple[str, str], int] = {}
+        for vals, _ in ex:
+            for k in vals:
+                keys[k] = keys.get(k, 0) + 1
+        best = None
+        for k, n in sorted(keys.items()):
+            if n < 0.9 * len(ex):
+                continue
+            pts = np.array([(vals[k], s) for vals, s in ex if k in vals])
+            fit = self._line(pts[:, 0], pts[:, 1])
+            if fit is not None and (best is None or fit[0] > best[0]):
+                best = (fit[0], k, fit[1], fit[2])
+        self.fit = ((best[1], best[2], best[3], float(max(s for _, s in ex)))
+                    if best is not None and best[0] >= _AHEAD_FIT else None)
+
+
 class LearnedMotion:
     """What the agent learned its actions do, its integrated path, and homing (module docstring).
 
@@ -135,12 +245,14 @@ class LearnedMotion:
                  change: Callable[[Scene, Scene], dict[tuple[str, str], float]],
                  size: Callable[..., float],
                  radius: float, babble: int = 16, arrive: float = 0.5, slack: float = 2.0,
-                 anchor: bool = True, search: int = 0, link: bool = True):
+                 anchor: bool = True, search: int = 0, link: bool = True, ahead: bool = False):
         self.between, self.change, self.size, self.radius = between, change, size, radius
         self.babble_limit = babble
         self.anchor = anchor
         self.search = search
         self.link = link
+        #: how far ahead a drive runs into something, learned (None: not used)
+        self.ahead = Ahead() if ahead else None
         #: another start (by id) -> where its goal is from here, by each place met this trial
         self._links: dict[int, list[tuple[float, float]]] = {}
         #: searching round where the goal was: the points left and the one headed for
@@ -421,7 +533,15 @@ class LearnedMotion:
             self._trial_log.append((action, size))
         elif kind in (DRIVE, STILL) and self._check(action, kind, not quiet):
             return  # relearned: the path is lost until the next trial
-        self._integrate(action, blocked)
+        length = None
+        m = self.motion.get(action)
+        if self.ahead is not None and m is not None and not self.babbling:
+            if kind == DRIVE and m[1] > 0 and not blocked:
+                sb, sa = self.ahead.distance(before), self.ahead.distance(after)
+                if sb is not None and sa is not None and sa < _AHEAD_AT and sb < m[1] - 0.1:
+                    length = sb  # it ran into what was ahead: as far as that was
+            self.ahead.step(before, after, m[0], m[1] if kind == DRIVE else 0.0, blocked)
+        self._integrate(action, blocked, length)
         if place is not None and self.valid and self.frame is not None:
             self._anchor(self.frame, place)
             if self.link and self.frame.goal is None:
@@ -509,7 +629,7 @@ class LearnedMotion:
             f.places = {int(new_of[p]): v for p, v in f.places.items()
                         if 0 <= p < len(new_of) and new_of[p] >= 0}
 
-    def _integrate(self, action: str, blocked: bool) -> None:
+    def _integrate(self, action: str, blocked: bool, length: float | None = None) -> None:
         if not self.valid:
             return
         m = self.motion.get(action)
@@ -517,7 +637,8 @@ class LearnedMotion:
             self.valid = False  # an action whose motion is not known: the path is lost
             return
         x, y, h = self.pose
-        turn, length = m
+        turn = m[0]
+        length = m[1] if length is None else length
         if length and not blocked:
             x, y = x + length * math.cos(h), y + length * math.sin(h)
         self.pose = (x, y, h + turn)
@@ -546,6 +667,8 @@ class LearnedMotion:
                 self.frames.pop(0)
         self.frame = frame
         self.pose = (0.0, 0.0, 0.0)
+        if self.ahead is not None:
+            self.ahead.s = None  # a new start: how far the wall ahead is, not known
         self.valid = bool(self.motion)
         self._on_goal = []
         self._trial_log = []

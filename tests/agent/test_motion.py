@@ -10,6 +10,7 @@ two thirds of a unit), and must then home from a start it knows to where the goa
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import pytest
 
@@ -359,3 +360,72 @@ def test_what_babbling_concluded_is_checked_against_the_life():
     assert m.motion["backward"][1] < 0
     relearned = [e["detail"] for e in m.events if "after all" in (e["detail"] or "")]
     assert len(relearned) == 2, relearned
+
+
+class Corridor:
+    """A robot in a corridor 48 inches long (its centre 2 inches from either end at most),
+    facing east or west: ``forward`` 6 inches, ``backward`` 4, ``about`` half a turn; a
+    drive stops at the end it meets. It sees how far the end ahead is by a range finder
+    that reads 150 beyond 10 inches and more as the end comes nearer (in the arena's manner,
+    though the agent is told none of it), and where it is from the east end, whichever way
+    it faces (an attribute that says nothing of what lies ahead when it faces west)."""
+
+    MOVES: ClassVar[dict[str, float]] = {"forward": 6.0, "backward": -4.0}
+
+    def __init__(self, x: float = 24.0, east: bool = True):
+        self.x, self.east = x, east
+
+    def act(self, action: str) -> Scene:
+        if action == "about":
+            self.east = not self.east
+        else:
+            d = self.MOVES[action] * (1.0 if self.east else -1.0)
+            self.x = min(max(self.x + d, 2.0), 46.0)
+        return self.scene()
+
+    def ahead(self) -> float:
+        return 46.0 - self.x if self.east else self.x - 2.0
+
+    def scene(self) -> Scene:
+        d = self.ahead()
+        return Scene(None, (
+            Percept("mark", (("x", 0 if self.east else 180),)),
+            Percept("east", (("value", round(48.0 - self.x, 1)),)),
+            Percept("range", (("value", 150 + max(0, round(18.0 * (10.0 - d)))),)),
+        ))
+
+
+def _corridor_life(ahead: bool, steps: int = 2000) -> tuple[LearnedMotion, Corridor]:
+    world = Corridor()
+    m = _motion(ahead=ahead)
+    _babble(m, world, world.scene(), actions=("forward", "backward", "about"))
+    _live(m, world, ("forward", "backward", "about"), steps, seed=3)
+    return m, world
+
+
+def test_how_far_the_wall_ahead_is_learned_from_drives_that_met_it():
+    """Drives judged blocked place the agent against the end ahead; the drives after them
+    on the same heading, how far from it (in forwards). The attribute that a line through
+    those fits best is the range finder's, not the position (which says how far the end
+    ahead is only when facing east), and it reads the distance in forwards."""
+    m, world = _corridor_life(ahead=True)
+    assert m.ahead is not None and m.ahead.fit is not None
+    assert m.ahead.fit[0] == ("range", "value")
+    for x in (43.0, 44.0, 45.0, 46.0):
+        world.x, world.east = x, True
+        assert m.ahead.distance(world.scene()) == pytest.approx((46.0 - x) / 6.0, abs=0.1)
+    world.x = 24.0  # 22 inches from the end: past what the examples reach
+    assert m.ahead.distance(world.scene()) is None
+
+
+@pytest.mark.parametrize("ahead", [True, False])
+def test_a_drive_into_the_wall_is_integrated_as_far_as_the_wall_was(ahead):
+    """A forward 3 inches before the end moves half a forward; the learned motion, told
+    how far the end ahead was, integrates half a forward (without it, a whole one: the
+    bulk of the arena's path error, docs/notes/sbl-agent.md)."""
+    m, world = _corridor_life(ahead=ahead)
+    world.x, world.east = 43.0, True
+    before = world.scene()
+    m.trial_begun(before)
+    m.observe(before, "forward", world.act("forward"))
+    assert m.pose[0] == pytest.approx(0.5 if ahead else 1.0, abs=0.1)
