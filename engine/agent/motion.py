@@ -568,6 +568,8 @@ class LearnedMotion:
         self.kind[action] = (new, 0.0)
         self._checks[action] = (0, 0)
         self._samples.clear()  # measured against a unit that may be another now
+        if self.ahead is not None:
+            self.ahead = Ahead()  # its distances were in the old unit too
         self.events.append({"kind": "motion-learned", "action": action, "motion": new,
                             "detail": f"{action}: a {new} after all (the view moved past the "
                                       f"noise in {moved} of its {n} uses)"})

@@ -429,3 +429,17 @@ def test_a_drive_into_the_wall_is_integrated_as_far_as_the_wall_was(ahead):
     m.trial_begun(before)
     m.observe(before, "forward", world.act("forward"))
     assert m.pose[0] == pytest.approx(0.5 if ahead else 1.0, abs=0.1)
+
+
+def test_what_lies_ahead_is_learned_again_when_the_units_change():
+    """The distances ahead are counted in the unit drive; when the life shows a drive was
+    still after all, the units are settled again and the distances are forgotten with the
+    goals and places kept in the old ones."""
+    m, _ = _corridor_life(ahead=True)
+    assert m.ahead is not None and m.ahead.examples and m.ahead.fit is not None
+    m._checks.clear()  # counted from here: ``forward`` moving the view in none of 20 uses
+    for _ in range(20):
+        if m._check("forward", DRIVE, False):
+            break
+    assert m.kind["forward"][0] == "still"
+    assert m.ahead.examples == [] and m.ahead.fit is None
