@@ -159,11 +159,12 @@ class Ahead:
         """How far ahead what a unit drive would run into is, in unit drives (None: not known)."""
         if self.fit is None:
             return None
-        key, slope, icpt, top = self.fit
-        v = self.values(scene).get(key)
+        (obj, attr), slope, icpt, top = self.fit
+        p = scene.get(obj)
+        v = dict(p.attrs).get(attr) if p is not None else None
         if v is None:
             return None
-        d = icpt + slope * v
+        d = icpt + slope * float(v)
         return None if d > top else max(d, 0.0)
 
     def step(self, before: Scene, after: Scene, turn: float, length: float, blocked: bool) -> None:
@@ -212,8 +213,7 @@ class Ahead:
 
     def _refit(self) -> None:
         ex = self.examples
-        levels = {round(s, 2) for _, s in ex}
-        if len(ex) < _AHEAD_EVERY or len(levels) < 2:
+        if len({round(s, 2) for _, s in ex}) < 2:  # one distance only: no line
             return
         keys: dict[tuple[str, str], int] = {}
         for vals, _ in ex:
