@@ -3,8 +3,8 @@
 The SBL agent is told nothing of what its actions do (SPEC §3.1). This module
 learns it, as Pierce and Kuipers' robot learned its uninterpreted effectors (the
 paper's reference [31]): first by *babbling*, each action taken over and over at
-the start of life, then from every action after. docs/agent.md ("Motion learned
-from the scenes") says the same for a user, with the figures.
+the start of life, then from every action after. docs/motion.md says the same for a
+user, with the figures.
 
 - **Turns and drives.** An action repeated until the view comes back (the scene
   after ``k`` of them nearest the one before the first, and under 0.3 of the
