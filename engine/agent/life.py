@@ -126,7 +126,11 @@ class AgentConfig:
     without the signal, this many actions searching round (0: off); ``home_link``: a start
     that knows no goal learns one from another start's, through two places both saw;
     ``home_ahead`` (off): a forward that ends against what is ahead is integrated as far as
-    that was, read from the percept the agent learned measures it (motion.py's ``Ahead``).
+    that was, read from the percept the agent learned measures it (motion.py's ``Ahead``);
+    ``home_sweep`` (off): once the goal is concluded moved, the agent goes over the ground
+    it has been on from this start (drive squares of its integrated path), the nearest
+    square not been in since first, before the place graph's search (motion.py's
+    ``sweep``).
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -164,6 +168,7 @@ class AgentConfig:
     home_search: int = 0
     home_link: bool = True
     home_ahead: bool = False
+    home_sweep: bool = False
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -321,7 +326,7 @@ class Agent:
                                      c.plan.place_radius, babble=c.babble, arrive=c.home_arrive,
                                      slack=c.home_slack, anchor=c.home_anchor,
                                      search=c.home_search, link=c.home_link,
-                                     ahead=c.home_ahead)
+                                     ahead=c.home_ahead, sweep=c.home_sweep)
                        if c.motion else None)
         if self.motion is not None:
             self.planner.places.renumbered.append(self.motion.renumber)
@@ -506,6 +511,11 @@ class Agent:
                 if step is not None:
                     self.via = "home"
                     return step, True, None
+                if self.goals.moved:
+                    step = self.motion.sweep(allowed, actions)
+                    if step is not None:
+                        self.via = "sweep"
+                        return step, True, None
         # an action that left this very scene unchanged is not planned or searched again here
         # (it would be again and again: 593 forwards into a wall, issue 35)
         moving = tuple(a for a in actions if a not in self._idle) or actions

@@ -122,6 +122,11 @@ class Frame:
     #: place -> the pose the agent was at there, and how many actions it had integrated
     #: since its pose was last known (trial start or an anchor): the fewest kept
     places: dict[int, tuple[float, float, float, int]] = field(default_factory=dict)
+    #: the cells (a drive square, by the integrated position) the agent has been in from
+    #: here, those since the goal was concluded moved, and those a sweep could not reach
+    cells: set = field(default_factory=set)
+    swept: set = field(default_factory=set)
+    walls: set = field(default_factory=set)
 
 
 @dataclass
@@ -245,12 +250,19 @@ class LearnedMotion:
                  change: Callable[[Scene, Scene], dict[tuple[str, str], float]],
                  size: Callable[..., float],
                  radius: float, babble: int = 16, arrive: float = 0.5, slack: float = 2.0,
-                 anchor: bool = True, search: int = 0, link: bool = True, ahead: bool = False):
+                 anchor: bool = True, search: int = 0, link: bool = True, ahead: bool = False,
+                 sweep: bool = False):
         self.between, self.change, self.size, self.radius = between, change, size, radius
         self.babble_limit = babble
         self.anchor = anchor
         self.search = search
         self.link = link
+        #: after the goal moved: sweep the cells known from this start (and one more round)
+        self.sweep_on = sweep
+        self._sweeping = False
+        self._cell: tuple[int, int] | None = None
+        self._cell_steps = 0
+        self._cell_budget = 0.0
         #: how far ahead a drive runs into something, learned (None: not used)
         self.ahead = Ahead() if ahead else None
         #: another start (by id) -> where its goal is from here, by each place met this trial
@@ -645,6 +657,14 @@ class LearnedMotion:
             x, y = x + length * math.cos(h), y + length * math.sin(h)
         self.pose = (x, y, h + turn)
         self.u += 1
+        if self.sweep_on and self.frame is not None:
+            c = (round(x), round(y))
+            self.frame.cells.add(c)
+            if self._sweeping:
+                self.frame.swept.add(c)
+                if blocked and length and self._cell is not None:
+                    self.frame.walls.add(self._cell)  # driving there ran into something
+                    self._cell = None
         if self._homing:
             self._home_steps += 1
             self._blocked_run = self._blocked_run + 1 if blocked and length else 0
@@ -687,6 +707,7 @@ class LearnedMotion:
         if self.valid:
             self._on_goal.append(self.pose[:2])
         self._homing = False
+        self._sweeping = False
 
     def trial_ended(self, reached: bool, seek_actions: int) -> None:
         f = self.frame
@@ -706,7 +727,51 @@ class LearnedMotion:
         """The goal moved: where it was from each start holds no more."""
         for f in self.frames:
             f.goal, f.fails = None, 0
+            f.swept, f.walls = set(), set()
         self._homing = False
+        if self.sweep_on:
+            self._sweeping, self._cell = True, None
+            if self.valid and self.frame is not None:
+                x, y, _ = self.pose
+                self.frame.swept.add((round(x), round(y)))
+
+    def sweep(self, allowed: Callable[[str], bool], actions: tuple[str, ...]) -> str | None:
+        """After the goal moved (``sweep``): the step towards the nearest cell been in from this
+        start and not since, nor found out of reach (a drive blocked on the way, no step
+        nearer, or more steps than twice its cost then plus 4); None when there is none or
+        the path is lost."""
+        f = self.frame
+        if not self._sweeping or not self.valid or f is None or not self.motion:
+            return None
+        x, y, h = self.pose
+        for _ in range(8):
+            if self._cell is None or self._cell in f.swept or self._cell in f.walls:
+                left = f.cells - f.swept - f.walls
+                if not left:
+                    return None
+                self._cell = min(left, key=lambda c: (self._cost(self.pose, c), c))
+                self._cell_steps = 0
+                self._cell_budget = 2.0 * self._cost(self.pose, self._cell) + 4.0
+            now = self._cost(self.pose, self._cell)
+            self._cell_steps += 1
+            best = None
+            for i, a in enumerate(actions):
+                m = self.motion.get(a)
+                if m is None or not allowed(a):
+                    continue
+                turn, length = m
+                if not turn and not length:
+                    continue
+                q = (x + length * math.cos(h), y + length * math.sin(h), h + turn)
+                c = self._cost(q, self._cell)
+                if best is None or (c, i) < best[:2]:
+                    best = (c, i, a)
+            if best is None or best[0] >= now - 1e-9 or self._cell_steps > self._cell_budget:
+                f.walls.add(self._cell)  # as near as the actions get, or too long on the way
+                self._cell = None
+                continue
+            return best[2]
+        return None
 
     # ---- homing
     def _cost(self, pose: tuple[float, float, float], goal: tuple[float, float]) -> float:

@@ -10,12 +10,15 @@ two thirds of a unit), and must then home from a start it knows to where the goa
 from __future__ import annotations
 
 import math
+import random
 from typing import ClassVar
 
 import pytest
 
+from engine.agent import Agent, AgentConfig
 from engine.agent.motion import DRIVE, TURN, LearnedMotion, _split
 from sbl_lang.terms import Percept, Scene
+from worlds import load_world
 
 SIZE = 48.0
 MOVES = {"forward": (6.0, 0.0), "backward": (-4.0, 0.0), "left": (0.0, 30.0), "right": (0.0, -30.0)}
@@ -101,9 +104,6 @@ def test_a_drives_length_is_the_median_of_three_measures_in_the_noise(seed):
     7, where the world file sets 4 inches against 6 (2/3; the robot's slip makes it 0.69).
     Three measures, each facing the other way, the median kept: within 0.1 of it. (Seeds
     2 and 9 are still off, docs/notes/sbl-agent.md: two measures that disagree, or none.)"""
-    from engine.agent import Agent, AgentConfig
-    from worlds import load_world
-
     agent = Agent(load_world(None), config=AgentConfig(seed=seed, motion=True))
     agent.run_trials(1)
     assert not agent.motion.babbling
@@ -224,10 +224,8 @@ def test_the_agent_learns_its_motion_through_its_body_alone(world, steps, degree
     turns of each world (the arena's 30 degrees, the grid maze's quarter turns, the lab's
     robot's 20 degrees, as their world files set them) and is repeatable: the same seed,
     the same model text and event log."""
-    from engine.agent import Agent, AgentConfig
     from engine.persist import dumps
     from tests.agent.test_body import Strict
-    from worlds import load_world
 
     runs = []
     for _ in range(2):
@@ -443,3 +441,64 @@ def test_what_lies_ahead_is_learned_again_when_the_units_change():
             break
     assert m.kind["forward"][0] == "still"
     assert m.ahead.examples == [] and m.ahead.fit is None
+
+
+def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_start():
+    """``sweep``: once the goal is concluded moved, the agent heads for the cells (a drive
+    square of its integrated path) it has been in from this start and not since, the
+    nearest first, until none is left: the ground it covers is all it knew from here (a
+    random walk of trial 1), not only where it was last."""
+    world = Plane()
+    m = _motion(sweep=True)
+    _babble(m, world, world.scene())
+    world.pose = (10.0, 10.0, 90.0)
+    start = world.scene()
+    m.trial_begun(start)
+    scene, rng = start, random.Random(3)
+    for _ in range(150):  # trial 1: a random walk over the box
+        a = rng.choice(tuple(MOVES))
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+    known = set(m.frame.cells)
+    assert len(known) >= 10
+    m.trial_ended(False, 150)
+    assert m.sweep(lambda a: True, tuple(MOVES)) is None  # nothing moved: no sweep
+    world.pose = (10.0, 10.0, 90.0)
+    scene = world.scene()
+    m.trial_begun(scene)
+    m.goal_moved()
+    steps = 0
+    while (a := m.sweep(lambda a: True, tuple(MOVES))) is not None:
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+        steps += 1
+        assert steps < 12 * len(known)
+    f = m.frame
+    assert known <= f.swept | f.walls
+    assert len(known & f.swept) >= 0.7 * len(known)
+    m.on_goal()
+    assert m.sweep(lambda a: True, tuple(MOVES)) is None
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_agent_sweeps_only_while_it_thinks_the_goal_moved(seed):
+    """The grid maze's goal moves at trial 4: with ``home_sweep`` the agent, once it has
+    concluded "moved", takes sweep steps (``via`` "sweep"), and only then: never while it
+    holds the goal where it was; without the setting, never."""
+    def life(sweep: bool) -> list[tuple[str, bool]]:
+        world = load_world("examples/worlds/grid_maze_moved.sbl")
+        agent = Agent(world, config=AgentConfig(seed=seed, motion=True, home_sweep=sweep))
+        rows: list[tuple[str, bool]] = []
+        agent.run_trials(6, progress=lambda rec: rows.append((agent.via, agent.goals.moved)))
+        return rows
+
+    for sweep in (True, False):
+        rows = life(sweep)
+        swept = [i for i, (via, _) in enumerate(rows) if via == "sweep"]
+        if not sweep:
+            assert not swept
+            continue
+        assert swept
+        assert all(i > 0 and rows[i - 1][1] for i in swept)  # "moved" held when it was chosen
