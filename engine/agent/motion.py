@@ -743,7 +743,6 @@ class LearnedMotion:
         f = self.frame
         if not self._sweeping or not self.valid or f is None or not self.motion:
             return None
-        x, y, h = self.pose
         for _ in range(8):
             if self._cell is None or self._cell in f.swept or self._cell in f.walls:
                 left = f.cells - f.swept - f.walls
@@ -754,18 +753,7 @@ class LearnedMotion:
                 self._cell_budget = 2.0 * self._cost(self.pose, self._cell) + 4.0
             now = self._cost(self.pose, self._cell)
             self._cell_steps += 1
-            best = None
-            for i, a in enumerate(actions):
-                m = self.motion.get(a)
-                if m is None or not allowed(a):
-                    continue
-                turn, length = m
-                if not turn and not length:
-                    continue
-                q = (x + length * math.cos(h), y + length * math.sin(h), h + turn)
-                c = self._cost(q, self._cell)
-                if best is None or (c, i) < best[:2]:
-                    best = (c, i, a)
+            best = self._nearer(self._cell, allowed, actions)
             if best is None or best[0] >= now - 1e-9 or self._cell_steps > self._cell_budget:
                 f.walls.add(self._cell)  # as near as the actions get, or too long on the way
                 self._cell = None
@@ -804,7 +792,7 @@ class LearnedMotion:
             if target is None:
                 self._give_up("searched round where the goal was, without the signal")
                 return None
-            x, y, h = self.pose
+            x, y, _ = self.pose
             if math.hypot(target[0] - x, target[1] - y) <= self.arrive:
                 if not self._arrived(f.goal):
                     return None
@@ -815,23 +803,31 @@ class LearnedMotion:
             if self._home_steps > self._home_budget:
                 self._give_up(f"{self._home_steps} steps, more than the way should cost")
                 return None
-            best = None
-            for i, a in enumerate(actions):
-                m = self.motion.get(a)
-                if m is None or not allowed(a):
-                    continue
-                turn, length = m
-                if not turn and not length:
-                    continue
-                q = (x + length * math.cos(h), y + length * math.sin(h), h + turn)
-                c = self._cost(q, target)
-                if best is None or (c, i) < best[:2]:
-                    best = (c, i, a)
+            best = self._nearer(target, allowed, actions)
             if best is None or best[0] >= now - 1e-9:  # as near as the actions get
                 if not self._arrived(f.goal):
                     return None
                 continue
             return best[2]
+
+    def _nearer(self, target: tuple[float, float], allowed: Callable[[str], bool],
+                actions: tuple[str, ...]) -> tuple[float, int, str] | None:
+        """The action whose learned motion from the pose now leaves ``target`` cheapest
+        (its cost, its place among ``actions`` and its name; ties to the first listed)."""
+        x, y, h = self.pose
+        best = None
+        for i, a in enumerate(actions):
+            m = self.motion.get(a)
+            if m is None or not allowed(a):
+                continue
+            turn, length = m
+            if not turn and not length:
+                continue
+            q = (x + length * math.cos(h), y + length * math.sin(h), h + turn)
+            c = self._cost(q, target)
+            if best is None or (c, i) < best[:2]:
+                best = (c, i, a)
+        return best
 
     def _arrived(self, goal: tuple[float, float]) -> bool:
         """At the goal or a searched point without the signal: the next point (True), or the
