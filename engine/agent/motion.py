@@ -257,7 +257,7 @@ class LearnedMotion:
         self.anchor = anchor
         self.search = search
         self.link = link
-        #: after the goal moved: sweep the cells known from this start (and one more round)
+        #: after the goal moved: go over the cells been in from this start (``sweep``)
         self.sweep_on = sweep
         self._sweeping = False
         self._cell: tuple[int, int] | None = None
@@ -588,6 +588,7 @@ class LearnedMotion:
         self._settle(self._actions)
         for f in self.frames:
             f.goal, f.fails, f.places = None, 0, {}
+            f.cells, f.swept, f.walls = set(), set(), set()
         self.valid = self._homing = False
         return True
 
