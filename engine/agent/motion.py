@@ -126,7 +126,7 @@ class Frame:
     #: here, those since the goal was concluded moved, and those a sweep could not reach
     cells: set = field(default_factory=set)
     swept: set = field(default_factory=set)
-    walls: set = field(default_factory=set)
+    unreached: set = field(default_factory=set)
 
 
 @dataclass
@@ -588,7 +588,7 @@ class LearnedMotion:
         self._settle(self._actions)
         for f in self.frames:
             f.goal, f.fails, f.places = None, 0, {}
-            f.cells, f.swept, f.walls = set(), set(), set()
+            f.cells, f.swept, f.unreached = set(), set(), set()
         self.valid = self._homing = False
         return True
 
@@ -664,7 +664,7 @@ class LearnedMotion:
             if self._sweeping:
                 self.frame.swept.add(c)
                 if blocked and length and self._cell is not None:
-                    self.frame.walls.add(self._cell)  # driving there ran into something
+                    self.frame.unreached.add(self._cell)  # driving there ran into something
                     self._cell = None
         if self._homing:
             self._home_steps += 1
@@ -728,7 +728,7 @@ class LearnedMotion:
         """The goal moved: where it was from each start holds no more."""
         for f in self.frames:
             f.goal, f.fails = None, 0
-            f.swept, f.walls = set(), set()
+            f.swept, f.unreached = set(), set()
         self._homing = False
         if self.sweep_on:
             self._sweeping, self._cell = True, None
@@ -745,18 +745,20 @@ class LearnedMotion:
         if not self._sweeping or not self.valid or f is None or not self.motion:
             return None
         for _ in range(8):
-            if self._cell is None or self._cell in f.swept or self._cell in f.walls:
-                left = f.cells - f.swept - f.walls
+            chosen = self._cell is None or self._cell in f.swept or self._cell in f.unreached
+            if chosen:
+                left = f.cells - f.swept - f.unreached
                 if not left:
                     return None
                 self._cell = min(left, key=lambda c: (self._cost(self.pose, c), c))
                 self._cell_steps = 0
-                self._cell_budget = 2.0 * self._cost(self.pose, self._cell) + 4.0
             now = self._cost(self.pose, self._cell)
+            if chosen:
+                self._cell_budget = 2.0 * now + 4.0
             self._cell_steps += 1
             best = self._nearer(self._cell, allowed, actions)
             if best is None or best[0] >= now - 1e-9 or self._cell_steps > self._cell_budget:
-                f.walls.add(self._cell)  # as near as the actions get, or too long on the way
+                f.unreached.add(self._cell)  # as near as the actions get, or too long on the way
                 self._cell = None
                 continue
             return best[2]

@@ -476,7 +476,7 @@ def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_star
         steps += 1
         assert steps < 12 * len(known)
     f = m.frame
-    assert known <= f.swept | f.walls
+    assert known <= f.swept | f.unreached
     assert len(known & f.swept) >= 0.7 * len(known)
     m.on_goal()
     assert m.sweep(lambda a: True, tuple(MOVES)) is None
