@@ -261,6 +261,8 @@ class LearnedMotion:
         self.sweep_on = sweep
         self._sweeping = False
         self._cell: tuple[int, int] | None = None
+        #: this trial the agent arrived where the goal was from this start, without the signal
+        self._missed = False
         self._cell_steps = 0
         self._cell_budget = 0.0
         #: how far ahead a drive runs into something, learned (None: not used)
@@ -703,6 +705,8 @@ class LearnedMotion:
         self._links = {}
         self._home_budget = -1.0
         self._home_failed = False
+        self._missed = False
+        self._cell = None  # a square of another start's frame is not headed for from this one
 
     def on_goal(self) -> None:
         if self.valid:
@@ -730,7 +734,7 @@ class LearnedMotion:
             f.goal, f.fails = None, 0
             f.swept, f.unreached = set(), set()
         self._homing = False
-        if self.sweep_on:
+        if self.sweep_on and self._missed:  # sure: where the goal was from here, it is not
             self._sweeping, self._cell = True, None
             if self.valid and self.frame is not None:
                 x, y, _ = self.pose
@@ -836,6 +840,7 @@ class LearnedMotion:
         """At the goal or a searched point without the signal: the next point (True), or the
         search given up (False)."""
         if self._points is None:
+            self._missed = True
             if self.search <= 0:
                 self._give_up("arrived where the goal was, without the signal")
                 return False

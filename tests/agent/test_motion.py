@@ -443,30 +443,52 @@ def test_what_lies_ahead_is_learned_again_when_the_units_change():
     assert m.ahead.examples == [] and m.ahead.fit is None
 
 
-def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_start():
-    """``sweep``: once the goal is concluded moved, the agent heads for the cells (a drive
-    square of its integrated path) it has been in from this start and not since, the
-    nearest first, until none is left: the ground it covers is all it knew from here (a
-    random walk of trial 1), not only where it was last."""
-    world = Plane()
-    m = _motion(sweep=True)
-    _babble(m, world, world.scene())
+def _walk_to_goal(m: LearnedMotion, world: Plane) -> set[tuple[int, int]]:
+    """Trial 1 on the toy plane: a random walk over the box from (10, 10), ending on the
+    goal where the walk ends; the cells it passed through."""
     world.pose = (10.0, 10.0, 90.0)
-    start = world.scene()
-    m.trial_begun(start)
-    scene, rng = start, random.Random(3)
-    for _ in range(150):  # trial 1: a random walk over the box
+    scene = world.scene()
+    m.trial_begun(scene)
+    rng = random.Random(4)  # a walk whose integrated end homing arrives at
+    for _ in range(150):
         a = rng.choice(tuple(MOVES))
         after = world.act(a)
         m.observe(scene, a, after)
         scene = after
-    known = set(m.frame.cells)
-    assert len(known) >= 10
-    m.trial_ended(False, 150)
-    assert m.sweep(lambda a: True, tuple(MOVES)) is None  # nothing moved: no sweep
+    m.on_goal()
+    m.trial_ended(True, 150)
+    return set(m.frame.cells)
+
+
+def _home_in_vain(m: LearnedMotion, world: Plane) -> Scene:
+    """Trial 2 from the same start: home to where the goal was, arriving without the signal."""
     world.pose = (10.0, 10.0, 90.0)
     scene = world.scene()
     m.trial_begun(scene)
+    for _ in range(200):
+        a = m.home(lambda a: True, tuple(MOVES))
+        if a is None:
+            return scene
+        after = world.act(a)
+        m.observe(scene, a, after)
+        scene = after
+    raise AssertionError("homing did not end")
+
+
+def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_start():
+    """``sweep``: once the goal is concluded moved after the agent arrived where it was
+    from this start, the agent heads for the cells (a drive square of its integrated path)
+    it has been in from this start and not since, the nearest first, until none is left:
+    the ground it covers is all it knew from here (a random walk of trial 1), not only
+    where it was last."""
+    world = Plane()
+    m = _motion(sweep=True)
+    _babble(m, world, world.scene())
+    known = _walk_to_goal(m, world)
+    assert len(known) >= 10
+    assert m.sweep(lambda a: True, tuple(MOVES)) is None  # nothing moved: no sweep
+    scene = _home_in_vain(m, world)
+    assert any(e["kind"] == "homing-gave-up" and "arrived" in e["detail"] for e in m.events)
     m.goal_moved()
     steps = 0
     while (a := m.sweep(lambda a: True, tuple(MOVES))) is not None:
@@ -480,6 +502,30 @@ def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_star
     assert len(known & f.swept) >= 0.7 * len(known)
     m.on_goal()
     assert m.sweep(lambda a: True, tuple(MOVES)) is None
+
+
+def test_no_sweep_when_the_agent_has_not_been_where_the_goal_was():
+    """A "moved" concluded from the goal scenes alone, before the agent came where the goal
+    was from this start (a new start, or homing not there yet), is not sure enough to sweep
+    for (the arena's E5, whose platform never moves, concludes it falsely): no sweep; nor
+    does a square headed for in one trial carry over into the next."""
+    world = Plane()
+    m = _motion(sweep=True)
+    _babble(m, world, world.scene())
+    _walk_to_goal(m, world)
+    world.pose = (10.0, 10.0, 90.0)
+    m.trial_begun(world.scene())
+    m.goal_moved()  # concluded at the start, before homing went anywhere
+    assert m.sweep(lambda a: True, tuple(MOVES)) is None
+    m = _motion(sweep=True)
+    _babble(m, world, world.scene())
+    _walk_to_goal(m, world)
+    _home_in_vain(m, world)
+    m.goal_moved()
+    assert m.sweep(lambda a: True, tuple(MOVES)) is not None and m._cell is not None
+    m.trial_ended(False, 600)
+    m.trial_begun(world.scene())
+    assert m._cell is None
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
