@@ -10,6 +10,9 @@ Q-learning's and over the oracle's (the targets: below 1 and at most 3). One pro
 
     python benchmarks/against_rl.py [--envs Empty-6x6,Empty-8x8,DoorKey-5x5] [--seeds 1-5]
         [--trials 15] [--late 5-15] [--agents sbl,q-learning,dyna-q,random] [--jobs 2]
+        [--motion] [--agent JSON]
+
+``--agent`` takes AgentConfig fields for the SBL agent, e.g. ``'{"motion": true, "home_sweep": true}'``.
 """
 
 from __future__ import annotations
@@ -22,18 +25,18 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import seed_list
+from benchmarks.common import agent_settings, seed_list
 
 
 def run(job: tuple) -> tuple:
-    env, agent, seed, trials, motion = job
+    env, agent, seed, trials, motion, settings = job
     from engine.agent import Agent, AgentConfig, Witness
     from engine.baselines import make_baseline
     from worlds.gym import minigrid_world
 
     world = minigrid_world(f"MiniGrid-{env}-v0")
     if agent == "sbl":
-        runner = Agent(world, config=AgentConfig(seed=seed, motion=motion), witness=Witness(world))
+        runner = Agent(world, config=AgentConfig(seed=seed, **{"motion": motion, **settings}), witness=Witness(world))
     elif agent == "dyna-q-true":
         runner = make_baseline("dyna-q", world, seed=seed, witness=Witness(world), state="true")
     else:
@@ -53,11 +56,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--motion", action="store_true",
                     help="the SBL agent with its opt-in learned motion (AgentConfig.motion)")
+    ap.add_argument("--agent", type=agent_settings, default={}, metavar="JSON",
+                    help='AgentConfig fields for the SBL agent, e.g. \'{"motion": true, "home_sweep": true}\'')
     args = ap.parse_args(argv)
     lo, hi = (int(x) for x in args.late.split("-"))
     agents = args.agents.split(",") + (["dyna-q-true"] if args.privileged else [])
     for env in args.envs.split(","):  # each environment's table as soon as its runs are done
-        jobs = [(env, a, s, args.trials, args.motion) for a in agents for s in seed_list(args.seeds)]
+        jobs = [(env, a, s, args.trials, args.motion, args.agent) for a in agents for s in seed_list(args.seeds)]
         if args.jobs > 1:
             with multiprocessing.Pool(args.jobs) as pool:
                 results = pool.map(run, jobs)

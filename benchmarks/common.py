@@ -132,6 +132,20 @@ def variants(text: str) -> dict[str, dict]:
     return out
 
 
+def agent_settings(text: str) -> dict:
+    """``--agent JSON``: an object of AgentConfig fields for the SBL agent (checked as a
+    variant's ``agent`` object is), e.g. ``{"motion": true, "home_sweep": true}``."""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"--agent is not JSON: {e.msg} at line {e.lineno} column {e.colno}")
+    try:
+        _check_fields({"agent": data}, "agent", AgentConfig)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"--agent: {e}")
+    return data
+
+
 def _check_fields(settings: dict, key: str, cls: type) -> None:
     """``settings[key]``, if given, must be an object of ``cls``'s scalar fields, typed alike."""
     given = settings.get(key, {})

@@ -8,7 +8,9 @@ in a moved one, per seed and over the seeds.
 
     python benchmarks/e7_world.py ["water maze, moved"] [--seeds 1-3]
                                   [--agents sbl,q-learning,dyna-q] [--trials 30] [--save FILE]
-                                  [--motion]
+                                  [--motion] [--agent JSON]
+
+``--agent`` takes AgentConfig fields for the SBL agent, e.g. ``'{"motion": true, "home_sweep": true}'``.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 def main() -> None:
     from tqdm import tqdm
 
+    from benchmarks.common import agent_settings
     from engine.replication import e7
     from engine.replication.harness import parse_seeds
 
@@ -38,6 +41,8 @@ def main() -> None:
     ap.add_argument("--save", metavar="FILE", help="write every run to FILE (JSON)")
     ap.add_argument("--motion", action="store_true",
                     help="the SBL agent with its opt-in learned motion (AgentConfig.motion)")
+    ap.add_argument("--agent", type=agent_settings, default={}, metavar="JSON",
+                    help='AgentConfig fields for the SBL agent, e.g. \'{"motion": true, "home_sweep": true}\'')
     args = ap.parse_args()
     if args.world not in e7.WORLDS:
         ap.error(f"unknown world {args.world!r}; one of: {', '.join(e7.WORLDS)}")
@@ -56,7 +61,8 @@ def main() -> None:
     measured = e7.AFTER_MOVE if moved else tuple(range(e7.LATE_FROM, args.trials + 1))
     what = "trials 4-9 (after the moves)" if moved else f"trials {e7.LATE_FROM}-{args.trials}"
     rows = []
-    tasks = [{"seed": s, "world": args.world, "agent": a, "trials": args.trials, "motion": args.motion}
+    tasks = [{"seed": s, "world": args.world, "agent": a, "trials": args.trials, "motion": args.motion,
+              "settings": args.agent}
              for s in seeds for a in agents]
     for task in tqdm(tasks, desc="e7", unit="run"):
         row = e7.run_task(task)

@@ -82,9 +82,10 @@ def run_task(task: dict) -> dict:
     world = make_world(task["world"])
     seed, agent = task["seed"], task["agent"]
     if agent == "sbl":
-        # ``motion``: the opt-in learned motion (engine/agent/motion.py), benchmarks/e7_world.py --motion
-        runner: Any = Agent(world, config=AgentConfig(seed=seed, motion=bool(task.get("motion"))),
-                            witness=Witness(world))
+        # ``motion``: the opt-in learned motion (engine/agent/motion.py), benchmarks/e7_world.py
+        # --motion; ``settings``: more AgentConfig fields (its --agent)
+        settings = {"motion": bool(task.get("motion")), **task.get("settings", {})}
+        runner: Any = Agent(world, config=AgentConfig(seed=seed, **settings), witness=Witness(world))
     elif agent == PRIVILEGED:
         runner = make_baseline("dyna-q", world, seed=seed, witness=Witness(world), state="true")
     else:
