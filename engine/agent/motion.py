@@ -96,6 +96,9 @@ _MEASURES = 3
 _AHEAD_KEEP, _AHEAD_EVERY, _AHEAD_REACH, _AHEAD_FIT = 400, 8, 1.5, 0.6
 #: a drive whose scene after is under this many unit drives from what is ahead ran into it
 _AHEAD_AT = 0.25
+#: the goal met within this many unit drives of where it was held from a start bears the
+#: estimate out (``Frame.held``); a sweep follows a "moved" only from an estimate borne out
+_HELD_WITHIN = 1.5
 #: the drives' change sizes over the life, counted in bins of a tenth of a decade
 _BINS = np.logspace(-5, 3, 81)
 
@@ -119,6 +122,8 @@ class Frame:
     goal: tuple[float, float] | None = None
     goal_actions: int = 0  # the seek actions of the trial the goal was learned in
     fails: int = 0  # homing from here in a row that ended without the goal
+    #: trials in a row that met the goal within _HELD_WITHIN of the estimate
+    held: int = 0
     #: place -> the pose the agent was at there, and how many actions it had integrated
     #: since its pose was last known (trial start or an anchor): the fewest kept
     places: dict[int, tuple[float, float, float, int]] = field(default_factory=dict)
@@ -724,17 +729,23 @@ class LearnedMotion:
             gy = sum(p[1] for p in self._on_goal) / len(self._on_goal)
         if self._home_failed:
             f.fails += 1
+        if reached and self._on_goal and f.goal is not None:
+            near = math.hypot(gx - f.goal[0], gy - f.goal[1]) <= _HELD_WITHIN
+            f.held = f.held + 1 if near else 0
         if reached and self._on_goal and (f.goal is None or f.fails >= 2
                                           or seek_actions <= f.goal_actions):
             f.goal, f.goal_actions, f.fails = (gx, gy), seek_actions, 0
 
     def goal_moved(self) -> None:
-        """The goal moved: where it was from each start holds no more."""
+        """The goal moved: where it was from each start holds no more. With ``sweep``, and
+        when this trial arrived where the goal was held from this start, the estimate borne
+        out before, without the signal (sure that the goal is not there), the sweep begins."""
+        sure = self._missed and self.frame is not None and self.frame.held > 0
         for f in self.frames:
-            f.goal, f.fails = None, 0
+            f.goal, f.fails, f.held = None, 0, 0
             f.swept, f.unreached = set(), set()
         self._homing = False
-        if self.sweep_on and self._missed:  # sure: where the goal was from here, it is not
+        if self.sweep_on and sure:
             self._sweeping, self._cell = True, None
             if self.valid and self.frame is not None:
                 x, y, _ = self.pose

@@ -460,14 +460,18 @@ def _walk_to_goal(m: LearnedMotion, world: Plane) -> set[tuple[int, int]]:
     return set(m.frame.cells)
 
 
-def _home_in_vain(m: LearnedMotion, world: Plane) -> Scene:
-    """Trial 2 from the same start: home to where the goal was, arriving without the signal."""
+def _home(m: LearnedMotion, world: Plane, found: bool = False) -> Scene:
+    """A trial from the same start: home to where the goal was, arriving without the signal
+    (``found``: the goal met there, and the trial ended so)."""
     world.pose = (10.0, 10.0, 90.0)
     scene = world.scene()
     m.trial_begun(scene)
-    for _ in range(200):
+    for steps in range(200):
         a = m.home(lambda a: True, tuple(MOVES))
         if a is None:
+            if found:
+                m.on_goal()
+                m.trial_ended(True, steps)
             return scene
         after = world.act(a)
         m.observe(scene, a, after)
@@ -477,17 +481,19 @@ def _home_in_vain(m: LearnedMotion, world: Plane) -> Scene:
 
 def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_start():
     """``sweep``: once the goal is concluded moved after the agent arrived where it was
-    from this start, the agent heads for the cells (a drive square of its integrated path)
-    it has been in from this start and not since, the nearest first, until none is left:
-    the ground it covers is all it knew from here (a random walk of trial 1), not only
-    where it was last."""
+    held from this start (an estimate a trial bore out), the agent heads for the cells (a
+    drive square of its integrated path) it has been in from this start and not since, the
+    nearest first, until none is left: the ground it covers is all it knew from here (a
+    random walk of trial 1), not only where it was last."""
     world = Plane()
     m = _motion(sweep=True)
     _babble(m, world, world.scene())
     known = _walk_to_goal(m, world)
     assert len(known) >= 10
+    _home(m, world, found=True)
+    assert m.frame.held == 1
     assert m.sweep(lambda a: True, tuple(MOVES)) is None  # nothing moved: no sweep
-    scene = _home_in_vain(m, world)
+    scene = _home(m, world)
     assert any(e["kind"] == "homing-gave-up" and "arrived" in e["detail"] for e in m.events)
     m.goal_moved()
     steps = 0
@@ -504,23 +510,34 @@ def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_star
     assert m.sweep(lambda a: True, tuple(MOVES)) is None
 
 
-def test_no_sweep_when_the_agent_has_not_been_where_the_goal_was():
-    """A "moved" concluded from the goal scenes alone, before the agent came where the goal
-    was from this start (a new start, or homing not there yet), is not sure enough to sweep
-    for (the arena's E5, whose platform never moves, concludes it falsely): no sweep; nor
-    does a square headed for in one trial carry over into the next."""
+def test_no_sweep_unless_the_agent_was_where_the_goal_was_held():
+    """A "moved" is sure enough to sweep for only when this trial arrived, without the
+    signal, where the goal was held from this start and a trial had borne that estimate
+    out (met the goal near it). Concluded from the goal scenes alone, before homing went
+    anywhere, or after arriving at an estimate no trial bore out (the arena's E5, whose
+    platform never moves, concludes it so, falsely), there is no sweep; nor does a square
+    headed for in one trial carry over into the next."""
+    def taught(confirmed: bool) -> LearnedMotion:
+        world.pose = (24.0, 24.0, 0.0)
+        m = _motion(sweep=True)
+        _babble(m, world, world.scene())
+        _walk_to_goal(m, world)
+        if confirmed:
+            _home(m, world, found=True)
+        return m
+
     world = Plane()
-    m = _motion(sweep=True)
-    _babble(m, world, world.scene())
-    _walk_to_goal(m, world)
+    m = taught(True)
     world.pose = (10.0, 10.0, 90.0)
     m.trial_begun(world.scene())
     m.goal_moved()  # concluded at the start, before homing went anywhere
     assert m.sweep(lambda a: True, tuple(MOVES)) is None
-    m = _motion(sweep=True)
-    _babble(m, world, world.scene())
-    _walk_to_goal(m, world)
-    _home_in_vain(m, world)
+    m = taught(False)
+    _home(m, world)  # arrived, but the estimate was never borne out
+    m.goal_moved()
+    assert m.sweep(lambda a: True, tuple(MOVES)) is None
+    m = taught(True)
+    _home(m, world)
     m.goal_moved()
     assert m.sweep(lambda a: True, tuple(MOVES)) is not None and m._cell is not None
     m.trial_ended(False, 600)
