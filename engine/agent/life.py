@@ -130,7 +130,9 @@ class AgentConfig:
     ``home_sweep`` (off): once the goal is concluded moved, the agent goes over the ground
     it has been on from this start (drive squares of its integrated path), the nearest
     square not been in since first, before the place graph's search (motion.py's
-    ``sweep``).
+    ``sweep``); with ``home_sweep_sure`` (on) only after a "moved" it is sure of: this
+    trial arrived without the signal where the goal was held from this start, and a trial
+    had met the goal within 1.5 drives of that estimate (off: after any "moved").
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
@@ -169,6 +171,7 @@ class AgentConfig:
     home_link: bool = True
     home_ahead: bool = False
     home_sweep: bool = False
+    home_sweep_sure: bool = True
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -326,7 +329,8 @@ class Agent:
                                      c.plan.place_radius, babble=c.babble, arrive=c.home_arrive,
                                      slack=c.home_slack, anchor=c.home_anchor,
                                      search=c.home_search, link=c.home_link,
-                                     ahead=c.home_ahead, sweep=c.home_sweep)
+                                     ahead=c.home_ahead, sweep=c.home_sweep,
+                                     sweep_sure=c.home_sweep_sure)
                        if c.motion else None)
         if self.motion is not None:
             self.planner.places.renumbered.append(self.motion.renumber)

@@ -256,7 +256,7 @@ class LearnedMotion:
                  size: Callable[..., float],
                  radius: float, babble: int = 16, arrive: float = 0.5, slack: float = 2.0,
                  anchor: bool = True, search: int = 0, link: bool = True, ahead: bool = False,
-                 sweep: bool = False):
+                 sweep: bool = False, sweep_sure: bool = True):
         self.between, self.change, self.size, self.radius = between, change, size, radius
         self.babble_limit = babble
         self.anchor = anchor
@@ -264,6 +264,8 @@ class LearnedMotion:
         self.link = link
         #: after the goal moved: go over the cells been in from this start (``sweep``)
         self.sweep_on = sweep
+        #: only after a "moved" it is sure of (:meth:`goal_moved`); False: after any
+        self.sweep_sure = sweep_sure
         self._sweeping = False
         self._cell: tuple[int, int] | None = None
         #: this trial the agent arrived where the goal was from this start, without the signal
@@ -737,10 +739,11 @@ class LearnedMotion:
             f.goal, f.goal_actions, f.fails = (gx, gy), seek_actions, 0
 
     def goal_moved(self) -> None:
-        """The goal moved: where it was from each start holds no more. With ``sweep``, and
-        when this trial arrived where the goal was held from this start, the estimate borne
-        out before, without the signal (sure that the goal is not there), the sweep begins."""
-        sure = self._missed and self.frame is not None and self.frame.held > 0
+        """The goal moved: where it was from each start holds no more. With ``sweep`` the
+        sweep begins; with ``sweep_sure`` only when this trial arrived where the goal was
+        held from this start, the estimate borne out before, without the signal (sure that
+        the goal is not there)."""
+        sure = not self.sweep_sure or (self._missed and self.frame is not None and self.frame.held > 0)
         for f in self.frames:
             f.goal, f.fails, f.held = None, 0, 0
             f.swept, f.unreached = set(), set()

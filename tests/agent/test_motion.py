@@ -543,6 +543,12 @@ def test_no_sweep_unless_the_agent_was_where_the_goal_was_held():
     m.trial_ended(False, 600)
     m.trial_begun(world.scene())
     assert m._cell is None
+    m = taught(False)  # ``sweep_sure`` off: any "moved" is swept for, even at the start
+    m.sweep_sure = False
+    world.pose = (10.0, 10.0, 90.0)
+    m.trial_begun(world.scene())
+    m.goal_moved()
+    assert m.sweep(lambda a: True, tuple(MOVES)) is not None
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
