@@ -69,17 +69,24 @@ def _motion(**kw) -> LearnedMotion:
     return LearnedMotion(_size, _change, _size, radius=0.01, **kw)
 
 
-def _babble(m: LearnedMotion, world: Plane, scene: Scene, limit: int = 200,
-            actions: tuple[str, ...] = tuple(MOVES)) -> Scene:
-    m.trial_begun(scene)
-    for _ in range(limit):
-        a = m.babble(actions, scene)
+def _steer(m: LearnedMotion, world: Plane, scene: Scene, choose, limit: int,
+           what: str) -> tuple[Scene, int]:
+    """Act on ``choose(scene)`` until it returns None: the scene then and the steps taken
+    (more than ``limit`` fails the test)."""
+    for steps in range(limit):
+        a = choose(scene)
         if a is None:
-            return scene
+            return scene, steps
         after = world.act(a)
         m.observe(scene, a, after)
         scene = after
-    raise AssertionError("babbling did not end")
+    raise AssertionError(f"{what} did not end")
+
+
+def _babble(m: LearnedMotion, world: Plane, scene: Scene, limit: int = 200,
+            actions: tuple[str, ...] = tuple(MOVES)) -> Scene:
+    m.trial_begun(scene)
+    return _steer(m, world, scene, lambda s: m.babble(actions, s), limit, "babbling")[0]
 
 
 def test_babbling_learns_turns_drives_and_their_lengths():
@@ -466,17 +473,11 @@ def _home(m: LearnedMotion, world: Plane, found: bool = False) -> Scene:
     world.pose = (10.0, 10.0, 90.0)
     scene = world.scene()
     m.trial_begun(scene)
-    for steps in range(200):
-        a = m.home(lambda a: True, tuple(MOVES))
-        if a is None:
-            if found:
-                m.on_goal()
-                m.trial_ended(True, steps)
-            return scene
-        after = world.act(a)
-        m.observe(scene, a, after)
-        scene = after
-    raise AssertionError("homing did not end")
+    scene, steps = _steer(m, world, scene, lambda s: m.home(lambda a: True, tuple(MOVES)), 200, "homing")
+    if found:
+        m.on_goal()
+        m.trial_ended(True, steps)
+    return scene
 
 
 def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_start():
@@ -496,13 +497,7 @@ def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_star
     scene = _home(m, world)
     assert any(e["kind"] == "homing-gave-up" and "arrived" in e["detail"] for e in m.events)
     m.goal_moved()
-    steps = 0
-    while (a := m.sweep(lambda a: True, tuple(MOVES))) is not None:
-        after = world.act(a)
-        m.observe(scene, a, after)
-        scene = after
-        steps += 1
-        assert steps < 12 * len(known)
+    _steer(m, world, scene, lambda s: m.sweep(lambda a: True, tuple(MOVES)), 12 * len(known), "sweeping")
     f = m.frame
     assert known <= f.swept | f.unreached
     assert len(known & f.swept) >= 0.7 * len(known)
