@@ -131,8 +131,9 @@ class AgentConfig:
     it has been on from this start (drive squares of its integrated path), the nearest
     square not been in since first, before the place graph's search (motion.py's
     ``sweep``); with ``home_sweep_sure`` (on) only after a "moved" it is sure of: this
-    trial arrived without the signal where the goal was held from this start, and a trial
-    had met the goal within 1.5 drives of that estimate (off: after any "moved").
+    trial arrived without the signal where the goal was held from this start, and the last
+    trial from here that met the goal met it within 1.5 drives of that estimate (off: after
+    any "moved").
 
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``

@@ -122,7 +122,7 @@ class Frame:
     goal: tuple[float, float] | None = None
     goal_actions: int = 0  # the seek actions of the trial the goal was learned in
     fails: int = 0  # homing from here in a row that ended without the goal
-    #: trials in a row that met the goal within _HELD_WITHIN of the estimate
+    #: the trials from here that met the goal, in a row, within _HELD_WITHIN of the estimate
     held: int = 0
     #: place -> the pose the agent was at there, and how many actions it had integrated
     #: since its pose was last known (trial start or an anchor): the fewest kept
