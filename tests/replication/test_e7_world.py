@@ -13,7 +13,7 @@ SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "e7_world.py"
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True, timeout=600)
+    return subprocess.run([sys.executable, str(SCRIPT), *args], check=False, capture_output=True, text=True, timeout=600)
 
 
 def test_the_row_is_e7s_measure_of_e7s_own_run(tmp_path):
@@ -22,7 +22,7 @@ def test_the_row_is_e7s_measure_of_e7s_own_run(tmp_path):
     assert out.returncode == 0, out.stderr
     row = e7.run_task({"seed": 2, "world": "grid maze, moved", "agent": "sbl", "trials": 9})
     want = statistics.mean(row["actions"][t - 1] for t in e7.AFTER_MOVE)
-    got = re.search(r"^\s+sbl:\s+([\d.]+)", out.stdout, re.M)
+    got = re.search(r"^\s+sbl:\s+([\d.]+)", out.stdout, re.MULTILINE)
     assert got and float(got.group(1)) == round(want, 1)
     assert (tmp_path / "runs.json").read_text().count('"agent": "sbl"') == 1
 
@@ -44,7 +44,7 @@ def test_agent_settings_reach_the_sbl_agent(tmp_path):
     task = {"seed": 2, "world": "grid maze, moved", "agent": "sbl", "trials": 9}
     row = e7.run_task({**task, "settings": {"motion": True, "home_sweep": True}})
     want = statistics.mean(row["actions"][t - 1] for t in e7.AFTER_MOVE)
-    got = re.search(r"^\s+sbl:\s+([\d.]+)", out.stdout, re.M)
+    got = re.search(r"^\s+sbl:\s+([\d.]+)", out.stdout, re.MULTILINE)
     assert got and float(got.group(1)) == round(want, 1)
     assert e7.run_task({**task, "settings": {"motion": True}})["actions"] == \
         e7.run_task({**task, "motion": True})["actions"]
