@@ -122,8 +122,8 @@ class Frame:
     goal: tuple[float, float] | None = None
     goal_actions: int = 0  # the seek actions of the trial the goal was learned in
     fails: int = 0  # homing from here in a row that ended without the goal
-    #: the trials from here that met the goal, in a row, within _HELD_WITHIN of the estimate
-    held: int = 0
+    #: the last trial from here that met the goal met it within _HELD_WITHIN of the estimate
+    held: bool = False
     #: place -> the pose the agent was at there, and how many actions it had integrated
     #: since its pose was last known (trial start or an anchor): the fewest kept
     places: dict[int, tuple[float, float, float, int]] = field(default_factory=dict)
@@ -732,8 +732,7 @@ class LearnedMotion:
         if self._home_failed:
             f.fails += 1
         if reached and self._on_goal and f.goal is not None:
-            near = math.hypot(gx - f.goal[0], gy - f.goal[1]) <= _HELD_WITHIN
-            f.held = f.held + 1 if near else 0
+            f.held = math.hypot(gx - f.goal[0], gy - f.goal[1]) <= _HELD_WITHIN
         if reached and self._on_goal and (f.goal is None or f.fails >= 2
                                           or seek_actions <= f.goal_actions):
             f.goal, f.goal_actions, f.fails = (gx, gy), seek_actions, 0
@@ -743,9 +742,9 @@ class LearnedMotion:
         sweep begins; with ``sweep_sure`` only when this trial arrived where the goal was
         held from this start, the estimate borne out before, without the signal (sure that
         the goal is not there)."""
-        sure = not self.sweep_sure or (self._missed and self.frame is not None and self.frame.held > 0)
+        sure = not self.sweep_sure or (self._missed and self.frame is not None and self.frame.held)
         for f in self.frames:
-            f.goal, f.fails, f.held = None, 0, 0
+            f.goal, f.fails, f.held = None, 0, False
             f.swept, f.unreached = set(), set()
         self._homing = False
         if self.sweep_on and sure:

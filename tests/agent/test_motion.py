@@ -492,7 +492,7 @@ def test_after_the_goal_moved_the_sweep_goes_over_the_ground_known_from_the_star
     known = _walk_to_goal(m, world)
     assert len(known) >= 10
     _home(m, world, found=True)
-    assert m.frame.held == 1
+    assert m.frame.held is True
     assert m.sweep(lambda a: True, tuple(MOVES)) is None  # nothing moved: no sweep
     scene = _home(m, world)
     assert any(e["kind"] == "homing-gave-up" and "arrived" in e["detail"] for e in m.events)
@@ -512,9 +512,9 @@ def test_no_sweep_unless_the_agent_was_where_the_goal_was_held():
     anywhere, or after arriving at an estimate no trial bore out (the arena's E5, whose
     platform never moves, concludes it so, falsely), there is no sweep; nor does a square
     headed for in one trial carry over into the next."""
-    def taught(confirmed: bool) -> LearnedMotion:
+    def taught(confirmed: bool, sure: bool = True) -> LearnedMotion:
         world.pose = (24.0, 24.0, 0.0)
-        m = _motion(sweep=True)
+        m = _motion(sweep=True, sweep_sure=sure)
         _babble(m, world, world.scene())
         _walk_to_goal(m, world)
         if confirmed:
@@ -538,8 +538,7 @@ def test_no_sweep_unless_the_agent_was_where_the_goal_was_held():
     m.trial_ended(False, 600)
     m.trial_begun(world.scene())
     assert m._cell is None
-    m = taught(False)  # ``sweep_sure`` off: any "moved" is swept for, even at the start
-    m.sweep_sure = False
+    m = taught(False, sure=False)  # ``sweep_sure`` off: any "moved" is swept for, even at the start
     world.pose = (10.0, 10.0, 90.0)
     m.trial_begun(world.scene())
     m.goal_moved()
