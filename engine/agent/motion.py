@@ -12,7 +12,9 @@ user, with the figures.
   off the distances either side of the nearest, as the vertex of a V; a whole
   number where the view comes back exactly): one turn is ``2 pi / k`` of heading.
   An action that changes the view but never brings it back within ``babble`` is a
-  *drive*; one that changes nothing is *still*. A run at ``babble`` whose view has come
+  *drive*; one that changes nothing is babbled again a quarter turn on (a drive against
+  a wall changes nothing either, in a world without noise), up to three more ways, and is
+  *still* if it changed nothing facing any of them. A run at ``babble`` whose view has come
   nearer the first for three steps goes on (four times ``babble`` at most): a turn of
   less than ``2 pi / babble``. The first turn and the first drive the body lists are the
   units. What babbling concluded is checked against the life:
@@ -91,6 +93,9 @@ _EXTEND, _COMING = 4, 0.6
 #: each other drive's length measured this many times (facing the other way each time), the
 #: median kept: one measure's view-return is off by a repetition or so in the noise
 _MEASURES = 3
+#: a babble that changed nothing is tried again this many times, a quarter turn on each time
+#: (the other three ways, where a turn is a quarter: the end of a corridor is blocked three ways)
+_STILL_TRIES = 3
 #: the distance ahead (class Ahead): examples kept, refitted every so many, kept only up to
 #: so many unit drives away, and the line's fit needed to use it
 _AHEAD_KEEP, _AHEAD_EVERY, _AHEAD_REACH, _AHEAD_FIT = 400, 8, 1.5, 0.6
@@ -304,6 +309,11 @@ class LearnedMotion:
         self._checks: dict[str, tuple[int, int]] = {}
         self._actions: tuple[str, ...] = ()
         self._run: Babble | None = None
+        #: an action whose babble changed nothing, and how often: babbled again facing
+        #: another way (a drive against a wall changes nothing either), ``_STILL_TRIES`` at most
+        self._still_tries: dict[str, int] = {}
+        #: [the action to babble again, the turn to face another way first, turns left]
+        self._pre: list | None = None
         self.frames: list[Frame] = []
         self.frame: Frame | None = None
         self.pose = (0.0, 0.0, 0.0)
@@ -346,6 +356,16 @@ class LearnedMotion:
         if self._run is not None and self._run.action not in actions:
             self._run = None  # the action is gone (a fault): not learned
         while self._run is None:
+            if self._pre is not None:
+                a, turn, left = self._pre
+                if a not in actions or turn not in actions:
+                    self._pre = None  # gone (a fault): the next in the queue
+                    continue
+                if left > 0:
+                    return turn
+                self._pre = None
+                self._run = Babble(a, [scene])
+                break
             if not self._queue:
                 step = self._measure(actions, scene)
                 if step is not None:
@@ -357,8 +377,31 @@ class LearnedMotion:
                 return None
             a = self._queue.pop(0)
             if a in actions and a not in self.kind:
-                self._run = Babble(a, [scene])
+                if a not in self._still_tries:
+                    self._run = Babble(a, [scene])
+                    continue
+                turn = next((b for b in actions if self.kind.get(b, ("",))[0] == TURN), None)
+                if turn is None:  # no way to face another way: still it is
+                    self._learned(a, STILL, 0.0)
+                    continue
+                self._pre = [a, turn, max(1, round(self.kind[turn][1] / 4))]
         return self._run.action
+
+    def _still(self, action: str) -> None:
+        """A babble that changed nothing: still, or a drive that faced a wall. Babbled again
+        after a quarter turn (of the first turn known), ``_STILL_TRIES`` times at most, one
+        try after the other so that each faces another way; still once every heading tried
+        changed nothing. With no turn known yet it waits at the queue's end for one."""
+        tries = self._still_tries.get(action, 0)
+        if tries >= _STILL_TRIES or self._queue is None:
+            self._learned(action, STILL, 0.0)
+            return
+        self._still_tries[action] = tries + 1
+        self._run = None
+        if any(k == TURN for k, _ in self.kind.values()):
+            self._queue.insert(0, action)
+        else:
+            self._queue.append(action)
 
     def _babbled(self, after: Scene) -> None:
         run = self._run
@@ -367,7 +410,7 @@ class LearnedMotion:
         run.dists.append(self.size(run.scenes[0], after))
         d, k = run.dists, len(run.dists)
         if k >= 3 and max(d) <= 0.0:
-            self._learned(run.action, STILL, 0.0)
+            self._still(run.action)
         elif k >= 3 and d[-1] > d[-2] and d[-2] < 0.3 * max(d[:-2]):
             self._learned(run.action, TURN, self._period(d, k - 2))
         elif k >= self.babble_limit:
@@ -377,8 +420,10 @@ class LearnedMotion:
             elif (k < _EXTEND * self.babble_limit and d[-1] < d[-2] < d[-3]
                   and d[-1] < _COMING * max(d)):
                 return  # the view is coming back: a turn that takes more than ``babble`` a revolution
+            elif max(d) > 0:
+                self._learned(run.action, DRIVE, 0.0)
             else:
-                self._learned(run.action, DRIVE if max(d) > 0 else STILL, 0.0)
+                self._still(run.action)
 
     def _measure(self, actions: tuple[str, ...], scene: Scene) -> str | None:
         """Each drive's length against the first's: two of the first to leave a wall behind,
@@ -543,7 +588,9 @@ class LearnedMotion:
         for k, v in ch.items():
             s[k] = s.get(k, 0.0) + v
         self._uses[action] = self._uses.get(action, 0) + 1
-        if self._run is not None and self._run.action == action:
+        if self._pre is not None and self._run is None and action == self._pre[1]:
+            self._pre[2] -= 1  # a turn to face another way before babbling again
+        elif self._run is not None and self._run.action == action:
             self._babbled(after)
         elif self._test is not None and self._test["stage"] == 2 and action == self._test["b"]:
             self._measured(after)

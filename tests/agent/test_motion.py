@@ -346,19 +346,47 @@ def _live(m: LearnedMotion, world: Plane, actions: tuple[str, ...], steps: int, 
         scene = after
 
 
+class Idle(Hands):
+    """The plane with a hand and a ``wait`` that changes nothing, ever."""
+
+    def act(self, action: str) -> Scene:
+        return self.scene() if action == "wait" else super().act(action)
+
+
+def test_a_drive_babbled_into_a_wall_is_babbled_again_facing_another_way():
+    """In a world without noise a drive against a wall changes nothing, as a still action
+    does (MiniGrid's DoorKey: the agent's first ``forward``s face a wall in most seeds, and
+    forward was learned still). A babble that changed nothing is babbled again a quarter
+    turn on (the first turn known; ``forward`` is babbled before any turn, so it waits for
+    one), up to three more ways: ``forward`` moves facing north, a drive; ``wait`` changes
+    nothing facing any way, still."""
+    world = Idle((46.0, 24.0, 0.0))  # facing the east wall
+    actions = (*MOVES, "wait")
+    m = _motion()
+    _babble(m, world, world.scene(), limit=400, actions=actions)
+    assert m.kind["forward"][0] == DRIVE
+    assert m.kind["wait"][0] == "still"
+    assert m.motion["forward"] == (0.0, 1.0)  # the unit, listed first
+    assert m.motion["backward"][1] == pytest.approx(-4.0 / 6.0, abs=0.08)
+    tried = [e["detail"] for e in m.events if e["kind"] == "motion-learned" and e["action"] == "wait"]
+    assert tried == ["wait: a still"]
+    assert m._still_tries == {"forward": 1, "wait": 3}
+
+
 def test_what_babbling_concluded_is_checked_against_the_life():
-    """Babbled facing a wall, ``forward`` changed nothing (still); ``pickup`` changed the view
-    at its first step and never after (a drive, by babbling alone). Their later uses
-    correct both: forward moves the view in most of them, pickup in none, so forward is
-    a drive after all (the unit, being listed first) and pickup still."""
+    """Babbled facing a wall with no turn to face another way, ``forward`` changed nothing
+    (still); ``pickup`` changed the view at its first step and never after (a drive, by
+    babbling alone). Their later uses correct both: forward moves the view in most of
+    them, pickup in none, so forward is a drive after all (the unit, being listed first)
+    and pickup still."""
     world = Hands((46.0, 24.0, 0.0))  # facing the east wall
-    actions = (*MOVES, "pickup")
+    actions = ("forward", "backward", "pickup")
     m = _motion()
     _babble(m, world, world.scene(), limit=300, actions=actions)
     assert m.kind["forward"][0] == "still"
     assert m.kind["pickup"][0] == DRIVE
     world.pose = (24.0, 24.0, 0.0)
-    _live(m, world, actions, 400)
+    _live(m, world, (*MOVES, "pickup"), 400)
     assert m.kind["forward"][0] == DRIVE
     assert m.kind["pickup"][0] == "still"
     assert m.motion["forward"] == (0.0, 1.0)
