@@ -19,7 +19,8 @@ user, with the figures.
   less than ``2 pi / babble``. The first turn and the first drive the body lists are the
   units. What babbling concluded is checked against the life:
   a drive that moves the view past the noise in under a quarter of its uses is still
-  after all (babbled, it acted once, as picking up what lay ahead), a still action
+  after all (babbled, it acted once, as picking up what lay ahead) unless those uses
+  changed most of what is in view (a drive moves the whole view), a still action
   that does in half or more is a drive (babbled, it faced a wall); the units are then
   settled again and what was integrated in the old ones forgotten.
 - **Directions and lengths.** Another turn's direction is its mean scene change's
@@ -87,6 +88,11 @@ _NOISE, _LOW = 2.5, 0.05
 #: babbling's kinds checked every _CHECK_EVERY uses (a drive that moved the view in under
 #: _DRIVE_LOW of its uses is still; a still action that did in _STILL_HIGH or more, a drive)
 _CHECK_EVERY, _DRIVE_LOW, _STILL_HIGH = 20, 0.25, 0.5
+#: a drive whose uses that moved the view changed more than this share of the objects in
+#: view, on average, moves the whole view: a drive, however seldom it moves (in a small room a
+#: forward is blocked in most uses); an action that acts on what lies ahead (MiniGrid's
+#: ``pickup``: the key gone from view) changes about half of them
+_BROAD = 0.6
 #: a run at the babble limit whose view came nearer the first for three steps, and to under
 #: _COMING of the farthest, goes on (to _EXTEND times the limit at most): a small turn's
 _EXTEND, _COMING = 4, 0.6
@@ -314,6 +320,9 @@ class LearnedMotion:
         self._still_tries: dict[str, int] = {}
         #: [the action to babble again, the turn to face another way first, turns left]
         self._pre: list | None = None
+        #: a drive -> [the shares of the objects in view its moving uses changed, summed; how
+        #: many such uses] (:meth:`_check`)
+        self._broad: dict[str, list[float]] = {}
         self.frames: list[Frame] = []
         self.frame: Frame | None = None
         self.pose = (0.0, 0.0, 0.0)
@@ -597,6 +606,13 @@ class LearnedMotion:
         elif (self._test is not None and self._test["stage"] == 1 and action == self._test["r"]
               and blocked):
             self._retry(self._test)  # a wall in the way of the three: not a measure
+        if kind == DRIVE and not quiet and not self.babbling:
+            seen = {p.name for p in before.percepts} | {p.name for p in after.percepts}
+            changed = ({p.name for p in before.percepts} ^ {p.name for p in after.percepts}
+                       | {o for (o, _), v in ch.items() if v != 0.0})
+            b = self._broad.setdefault(action, [0.0, 0])
+            b[0] += len(changed) / max(1, len(seen))
+            b[1] += 1
         if self.babbling:
             self._trial_log.append((action, size))
         elif kind in (DRIVE, STILL) and self._check(action, kind, not quiet):
@@ -619,7 +635,8 @@ class LearnedMotion:
         """What babbling concluded, checked against the life: every ``_CHECK_EVERY`` uses of
         a drive or a still action, a drive that moved the view past the noise in under
         ``_DRIVE_LOW`` of its uses is still after all (it acted once while babbled, as picking
-        up what lay ahead), a still one that did in ``_STILL_HIGH`` or more is a drive (it
+        up what lay ahead), unless those uses changed most of the view (``_BROAD``: a drive
+        seldom free, as a forward in a small room), a still one that did in ``_STILL_HIGH`` or more is a drive (it
         faced a wall while babbled). Then the units are settled again, every start's goal
         and places are forgotten (they were in the old units) and the path is lost until
         the next trial (True). ``moved_now``: this use moved the view past the noise."""
@@ -629,7 +646,9 @@ class LearnedMotion:
         if n % _CHECK_EVERY:
             return False
         share = moved / n
-        new = (STILL if kind == DRIVE and share < _DRIVE_LOW
+        broad = self._broad.get(action, (0.0, 0))
+        whole = broad[1] > 0 and broad[0] / broad[1] > _BROAD  # it moves the whole view
+        new = (STILL if kind == DRIVE and share < _DRIVE_LOW and not whole
                else DRIVE if kind == STILL and share >= _STILL_HIGH else None)
         if new is None:
             return False

@@ -395,6 +395,55 @@ def test_what_babbling_concluded_is_checked_against_the_life():
     assert len(relearned) == 2, relearned
 
 
+class Closet:
+    """Two cells side by side, six headings (a turn is 60 degrees), three landmarks seen by
+    bearing and apparent size, and a token ``pickup`` takes once: ``forward`` moves only
+    from the west cell facing east or from the east cell facing west, a sixth of the
+    states, so it is blocked in most uses (as in MiniGrid DoorKey's small rooms)."""
+
+    MARKS: ClassVar[dict[str, tuple[float, float]]] = {"a": (5.0, 3.0), "b": (-4.0, 2.0), "c": (1.0, -5.0)}
+
+    def __init__(self):
+        self.x, self.h, self.held = 0, 0, False
+
+    def act(self, action: str) -> Scene:
+        if action in ("left", "right"):
+            self.h = (self.h + (1 if action == "left" else -1)) % 6
+        elif action == "forward" and (self.x, self.h) in ((0, 0), (1, 3)):
+            self.x = 1 - self.x
+        elif action == "pickup":
+            self.held = True
+        return self.scene()
+
+    def scene(self) -> Scene:
+        marks = []
+        for name, (mx, my) in self.MARKS.items():
+            dx, dy = mx - self.x, my
+            bearing = (math.degrees(math.atan2(dy, dx)) - 60.0 * self.h + 180.0) % 360.0 - 180.0
+            marks.append(Percept(name, (("x", round(bearing, 1)), ("value", round(100.0 / math.hypot(dx, dy), 2)))))
+        return Scene(None, (*marks, Percept("token", (("value", 1.0 if self.held else 0.0),))))
+
+
+def test_a_drive_that_moves_the_whole_view_stays_a_drive_however_seldom_it_is_free():
+    """Babbled, ``forward`` moved once (a drive) and ``pickup`` changed the view once (a drive,
+    by babbling alone). In the life after, both move the view in under a quarter of their
+    uses; but a forward that moves changes every landmark in view, and a pickup only the
+    token: forward stays a drive, pickup is still after all (before the share of the view
+    was weighed, forward, free in a sixth of the states, was taken for still as well)."""
+    world = Closet()
+    actions = ("left", "right", "forward", "pickup")
+    m = _motion()
+    _babble(m, world, world.scene(), limit=300, actions=actions)
+    assert m.kind["forward"][0] == m.kind["pickup"][0] == DRIVE
+    _live(m, world, actions, 800, seed=3)
+    n, moved = m._checks["forward"]
+    assert n >= 20 and moved / n < 0.25  # seldom free: the share alone would call it still
+    assert m.kind["forward"][0] == DRIVE
+    assert m.kind["pickup"][0] == "still"
+    relearned = [e["detail"] for e in m.events if "after all" in (e["detail"] or "")]
+    assert len(relearned) == 1 and relearned[0].startswith("pickup"), relearned
+
+
 class Corridor:
     """A robot in a corridor 48 inches long (its centre 2 inches from either end at most),
     facing east or west: ``forward`` 6 inches, ``backward`` 4, ``about`` half a turn; a
