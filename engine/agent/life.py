@@ -132,7 +132,7 @@ class AgentConfig:
     square not been in since first, before the place graph's search (motion.py's
     ``sweep``); with ``home_sweep_sure`` (on) only after a "moved" it is sure of: this
     trial arrived without the signal where the goal was held from this start, and the last
-    trial from here that met the goal met it within 1.5 drives of that estimate (off: after
+    trial from here that met the goal met it within 3 drives of that estimate (off: after
     any "moved").
 
     ``streams``: ``"one"`` (the default), every random choice from one generator

@@ -108,8 +108,10 @@ _AHEAD_KEEP, _AHEAD_EVERY, _AHEAD_REACH, _AHEAD_FIT = 400, 8, 1.5, 0.6
 #: a drive whose scene after is under this many unit drives from what is ahead ran into it
 _AHEAD_AT = 0.25
 #: the goal met within this many unit drives of where it was held from a start bears the
-#: estimate out (``Frame.held``); a sweep follows a "moved" only from an estimate borne out
-_HELD_WITHIN = 1.5
+#: estimate out (``Frame.held``); a sweep follows a "moved" only from an estimate borne out.
+#: About as near as the estimates get: homing's arrivals in the arena land a median of 2.9
+#: drives from the platform (1.5 kept fewer than half of E6's true moves, docs/notes)
+_HELD_WITHIN = 3.0
 #: the drives' change sizes over the life, counted in bins of a tenth of a decade
 _BINS = np.logspace(-5, 3, 81)
 
