@@ -403,8 +403,9 @@ class LearnedMotion:
         after a quarter turn (of the first turn known), ``_STILL_TRIES`` times at most, one
         try after the other so that each faces another way; still once every heading tried
         changed nothing. With no turn known yet it waits at the queue's end for one."""
+        assert self._queue is not None  # babbling began with the queue
         tries = self._still_tries.get(action, 0)
-        if tries >= _STILL_TRIES or self._queue is None:
+        if tries >= _STILL_TRIES:
             self._learned(action, STILL, 0.0)
             return
         self._still_tries[action] = tries + 1
@@ -609,11 +610,10 @@ class LearnedMotion:
               and blocked):
             self._retry(self._test)  # a wall in the way of the three: not a measure
         if kind == DRIVE and not quiet and not self.babbling:
-            seen = {p.name for p in before.percepts} | {p.name for p in after.percepts}
-            changed = ({p.name for p in before.percepts} ^ {p.name for p in after.percepts}
-                       | {o for (o, _), v in ch.items() if v != 0.0})
+            nb, na = {p.name for p in before.percepts}, {p.name for p in after.percepts}
+            changed = (nb ^ na) | {o for (o, _), v in ch.items() if v != 0.0}
             b = self._broad.setdefault(action, [0.0, 0])
-            b[0] += len(changed) / max(1, len(seen))
+            b[0] += len(changed) / max(1, len(nb | na))
             b[1] += 1
         if self.babbling:
             self._trial_log.append((action, size))
@@ -638,8 +638,8 @@ class LearnedMotion:
         a drive or a still action, a drive that moved the view past the noise in under
         ``_DRIVE_LOW`` of its uses is still after all (it acted once while babbled, as picking
         up what lay ahead), unless those uses changed most of the view (``_BROAD``: a drive
-        seldom free, as a forward in a small room), a still one that did in ``_STILL_HIGH`` or more is a drive (it
-        faced a wall while babbled). Then the units are settled again, every start's goal
+        seldom free, as a forward in a small room), a still one that did in ``_STILL_HIGH``
+        or more is a drive (it faced a wall while babbled). Then the units are settled again, every start's goal
         and places are forgotten (they were in the old units) and the path is lost until
         the next trial (True). ``moved_now``: this use moved the view past the noise."""
         n, moved = self._checks.get(action, (0, 0))
