@@ -173,6 +173,7 @@ class AgentConfig:
     home_ahead: bool = False
     home_sweep: bool = False
     home_sweep_sure: bool = True
+    explore_frontier: bool = False
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -310,6 +311,10 @@ class Agent:
         #: how many places had been visited then
         self._search_stale = 0
         self._search_seen = 0
+        #: ``explore_frontier``: frontier steps in a row that tried no new (place, action), and
+        #: how many had been tried then
+        self._frontier_stale = 0
+        self._frontier_seen = 0
         #: places told apart by how they were entered (engine/agent/history.py): the node the
         #: agent is at, and how many history steps in a row did not bring it closer
         similar = None
@@ -574,10 +579,44 @@ class Agent:
                 if explore is None:
                     raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
                 return explore, False, target.name
+        if not explore_only and self.config.explore_frontier and self.config.plan.use_places:
+            step = self._frontier(scene, moving)
+            if step is not None:
+                self.via = "frontier"
+                return step, False, None
         action = self.explorer.choose(scene, actions, self.advice_factor)
         if action is None:
             raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
         return action, False, None
+
+    def _frontier(self, scene: Scene, actions: tuple[str, ...]) -> str | None:
+        """``explore_frontier``: with no goal scene to track, the step towards the edge of the
+        known world: an action never taken from the place here (one at random), else the first
+        step of the place graph's shortest way to a place with one. None (a plain exploratory
+        action instead) where there is none, and once ``search_patience`` frontier steps in a
+        row tried no new (place, action) (look-alike places can send the way round)."""
+        pg = self.planner.places
+        allowed = lambda a: self.advice_factor(scene, a) > 0
+        tried = len(pg.edges)
+        if tried != self._frontier_seen:
+            self._frontier_seen, self._frontier_stale = tried, 0
+        else:
+            self._frontier_stale += 1
+            n = self.config.search_patience
+            if n and self._frontier_stale >= n:
+                self._frontier_stale = 0
+                return None
+        here = pg.place_of(scene, create=False)
+        if here is not None:
+            untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]
+            if untried:
+                return untried[int(self.rng.integers(len(untried)))]
+        frontier = pg.untried(actions)
+        if not frontier:
+            return None
+        step = pg.best_action(scene, set(frontier), actions, self.config.plan.place_neighbours,
+                              self.config.plan.place_reach, allowed)
+        return step[0] if step is not None else None
 
     def _history_step(self, scene: Scene, actions: tuple[str, ...]) -> str | None:
         """``history``: the step of the way lived from this entry to the goal signal, if any.
