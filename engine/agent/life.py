@@ -135,6 +135,15 @@ class AgentConfig:
     trial from here that met the goal met it within 3 drives of that estimate (off: after
     any "moved").
 
+    ``explore_frontier``: with no goal scene to track (before the first goal signal), the
+    step heads for the edge of the place graph instead of the biased random one: an action
+    never taken from the place here (one at random), else the first step of the shortest
+    known way to a place with one; ``search_patience`` such steps in a row that try no new
+    (place, action) give one exploratory action (look-alike places can send the way round).
+    ``None`` (the default): on where the sensors declare their percepts exact, off where
+    they are measured (noisy: there the noise founds a new place nearly every step, so
+    every place is at the edge and the step is a uniformly random one).
+
     ``streams``: ``"one"`` (the default), every random choice from one generator
     seeded with ``seed``; ``"split"``, two generators spawned from ``seed``
     (numpy's ``SeedSequence.spawn``), one for choosing actions and one for an
@@ -173,7 +182,7 @@ class AgentConfig:
     home_ahead: bool = False
     home_sweep: bool = False
     home_sweep_sure: bool = True
-    explore_frontier: bool = False
+    explore_frontier: bool | None = None
     streams: str = "one"
 
     def __post_init__(self) -> None:
@@ -185,6 +194,9 @@ class AgentConfig:
                 raise ValueError(f"{name} must be a finite number of at least 0, not {v!r}")
         if isinstance(self.babble, bool) or not isinstance(self.babble, int) or self.babble < 3:
             raise ValueError(f"babble must be a whole number of at least 3, not {self.babble!r}")
+        if self.explore_frontier is not None and not isinstance(self.explore_frontier, bool):
+            raise ValueError(f"explore_frontier must be true, false or null (None: on where "
+                             f"percepts are exact), not {self.explore_frontier!r}")
         for name in ("search_patience", "search_kept"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -315,6 +327,8 @@ class Agent:
         #: how many had been tried then
         self._frontier_stale = 0
         self._frontier_seen = 0
+        f = self.config.explore_frontier
+        self._frontier_on = (not self.body.measured) if f is None else f
         #: places told apart by how they were entered (engine/agent/history.py): the node the
         #: agent is at, and how many history steps in a row did not bring it closer
         similar = None
@@ -579,7 +593,7 @@ class Agent:
                 if explore is None:
                     raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
                 return explore, False, target.name
-        if not explore_only and self.config.explore_frontier and self.config.plan.use_places:
+        if not explore_only and self._frontier_on and self.config.plan.use_places:
             step = self._frontier(scene, moving)
             if step is not None:
                 self.via = "frontier"

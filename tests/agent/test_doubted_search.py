@@ -7,7 +7,8 @@ since, as after a move; it now heads first for the (place, action) pairs that br
 signal (the place graph's virtual goal place), then searches as before (engine/agent/life.py
 ``_search``, ``AgentConfig.doubt_edges``). MiniGrid Empty-8x8 seed 3, trials 5-15: 344
 actions a trial without it, 126 with it. Measured without the entries of engine/agent/history.py
-(``AgentConfig(history=False)``), which find Empty-8x8's goal there before any search.
+(``AgentConfig(history=False)``), which find Empty-8x8's goal there before any search, and
+with random exploration before the first goal (``explore_frontier=False``), the life as traced.
 
 The planner's imagination could shrink an area past zero, and the distance to the goal took
 the logarithm of it: a ValueError on MiniGrid Empty-8x8 seed 76, trial 8.
@@ -28,7 +29,8 @@ def _late_mean(doubt_edges: bool) -> float:
     from worlds.gym import minigrid_world
 
     world = minigrid_world("MiniGrid-Empty-8x8-v0")
-    agent = Agent(world, config=AgentConfig(seed=3, doubt_edges=doubt_edges, history=False))
+    agent = Agent(world, config=AgentConfig(seed=3, doubt_edges=doubt_edges, history=False,
+                                              explore_frontier=False))
     return statistics.mean(t.actions for t in agent.run_trials(15)[4:])
 
 

@@ -156,7 +156,11 @@ def test_forgotten_places_take_their_entries_with_them():
 def _late(env: str, seed: int, history: bool) -> float:
     from worlds.gym import minigrid_world
 
-    agent = Agent(minigrid_world(f"MiniGrid-{env}-v0"), config=AgentConfig(seed=seed, history=history))
+    # random exploration before the first goal (the life as traced): heading for the place
+    # graph's edge instead (``explore_frontier``, on in MiniGrid) finds seed 4's goal soon
+    # enough that the entries make no difference there (17 a trial without them)
+    config = AgentConfig(seed=seed, history=history, explore_frontier=False)
+    agent = Agent(minigrid_world(f"MiniGrid-{env}-v0"), config=config)
     return statistics.mean(t.actions for t in agent.run_trials(15)[4:])
 
 

@@ -626,10 +626,12 @@ def test_no_sweep_unless_the_agent_was_where_the_goal_was_held():
 def test_the_agent_sweeps_only_while_it_thinks_the_goal_moved(seed):
     """The grid maze's goal moves at trial 4: with ``home_sweep`` the agent, once it has
     concluded "moved", takes sweep steps (``via`` "sweep"), and only then: never while it
-    holds the goal where it was; without the setting, never."""
+    holds the goal where it was; without the setting, never. (Random exploration before the
+    first goal, ``explore_frontier`` off: the lives these seeds were chosen in.)"""
     def life(sweep: bool) -> list[tuple[str, bool]]:
         world = load_world("examples/worlds/grid_maze_moved.sbl")
-        agent = Agent(world, config=AgentConfig(seed=seed, motion=True, home_sweep=sweep))
+        agent = Agent(world, config=AgentConfig(seed=seed, motion=True, home_sweep=sweep,
+                                                explore_frontier=False))
         rows: list[tuple[str, bool]] = []
         agent.run_trials(6, progress=lambda rec: rows.append((agent.via, agent.goals.moved)))
         return rows
