@@ -159,6 +159,10 @@ def _check_fields(settings: dict, key: str, cls: type) -> None:
         number = (int, float) if optional and "float" in str(f.type) else int  # width; max_causes
         if optional and (value is None or (isinstance(value, number) and not isinstance(value, bool))):
             continue
+        if f is not None and default is None and "bool" in str(f.type):  # explore_frontier: None is auto
+            if value is None or isinstance(value, bool):
+                continue
+            raise ValueError(f"{key}: {name} must be true, false or null, not {value!r}")
         if f is None or not isinstance(default, (bool, int, float, str)):
             raise ValueError(f"{key}: no setting named '{name}' ({', '.join(sorted(known))})")
         kind = (int, float) if isinstance(default, float) else type(default)

@@ -50,3 +50,14 @@ def test_an_optional_number_setting_takes_a_number_or_null():
     assert got["b"] == {"plan": {"width": None}}
     with pytest.raises(argparse.ArgumentTypeError, match="width"):
         variants('{"x": {"plan": {"width": "160"}}}')
+
+
+def test_a_setting_whose_default_is_none_for_auto_takes_true_false_or_null():
+    from benchmarks.common import agent_settings
+
+    for value in ("true", "false", "null"):
+        assert variants(f'{{"x": {{"agent": {{"explore_frontier": {value}}}}}}}')["x"]["agent"] == {
+            "explore_frontier": {"true": True, "false": False, "null": None}[value]}
+    assert agent_settings('{"explore_frontier": false}') == {"explore_frontier": False}
+    with pytest.raises(argparse.ArgumentTypeError, match="explore_frontier must be true, false or null"):
+        variants('{"x": {"agent": {"explore_frontier": 1}}}')
