@@ -328,7 +328,7 @@ class Agent:
         self._frontier_stale = 0
         self._frontier_seen = 0
         f = self.config.explore_frontier
-        self._frontier_on = (not self.body.measured) if f is None else f
+        self._frontier_on = ((not self.body.measured) if f is None else f) and self.config.plan.use_places
         #: places told apart by how they were entered (engine/agent/history.py): the node the
         #: agent is at, and how many history steps in a row did not bring it closer
         similar = None
@@ -593,7 +593,7 @@ class Agent:
                 if explore is None:
                     raise RuntimeError("advice forbids every action here: " + ", ".join(actions))
                 return explore, False, target.name
-        if not explore_only and self._frontier_on and self.config.plan.use_places:
+        if not explore_only and self._frontier_on:
             step = self._frontier(scene, moving)
             if step is not None:
                 self.via = "frontier"
@@ -620,16 +620,27 @@ class Agent:
             if n and self._frontier_stale >= n:
                 self._frontier_stale = 0
                 return None
+        _, untried = self._untried_here(scene, actions, allowed)
+        if untried:
+            return untried[int(self.rng.integers(len(untried)))]
+        return self._toward(scene, pg.untried(actions), actions, allowed)
+
+    def _untried_here(self, scene: Scene, actions: tuple[str, ...],
+                      allowed: Callable[[str], bool]) -> tuple[int | None, list[str]]:
+        """The place the scene is (None: none yet) and the allowed actions never taken from it."""
+        pg = self.planner.places
         here = pg.place_of(scene, create=False)
-        if here is not None:
-            untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]
-            if untried:
-                return untried[int(self.rng.integers(len(untried)))]
-        frontier = pg.untried(actions)
-        if not frontier:
-            return None
-        step = pg.best_action(scene, set(frontier), actions, self.config.plan.place_neighbours,
-                              self.config.plan.place_reach, allowed)
+        if here is None:
+            return None, []
+        return here, [a for a in actions if (here, a) not in pg.edges and allowed(a)]
+
+    def _toward(self, scene: Scene, targets: set[int], actions: tuple[str, ...],
+                allowed: Callable[[str], bool]) -> str | None:
+        """The first step of the place graph's way from the scene to ``targets`` (None: no way
+        known, or no targets)."""
+        plan = self.config.plan
+        step = self.planner.places.best_action(scene, targets, actions, plan.place_neighbours,
+                                               plan.place_reach, allowed)
         return step[0] if step is not None else None
 
     def _history_step(self, scene: Scene, actions: tuple[str, ...]) -> str | None:
@@ -689,19 +700,16 @@ class Agent:
             edges = self._signal_edges()
             if edges:
                 pg.goal_edges = edges
-                step = pg.best_action(scene, {GOAL}, actions, self.config.plan.place_neighbours,
-                                      self.config.plan.place_reach, allowed)
+                step = self._toward(scene, {GOAL}, actions, allowed)
                 if step is not None:
-                    return step[0]
+                    return step
         kept = self._signal_keepers(actions)
         searched = self._searched_with(kept)
-        here = pg.place_of(scene, create=False)
-        if here is not None:
-            untried = [a for a in actions if (here, a) not in pg.edges and allowed(a)]
-            if kept and here in searched and any(a not in kept for a in untried):
-                untried = [a for a in untried if a not in kept]  # the same signal: not first
-            if untried:  # the edge of the known world: step off it
-                return untried[int(self.rng.integers(len(untried)))]
+        here, untried = self._untried_here(scene, actions, allowed)
+        if kept and here in searched and any(a not in kept for a in untried):
+            untried = [a for a in untried if a not in kept]  # the same signal: not first
+        if untried:  # the edge of the known world: step off it
+            return untried[int(self.rng.integers(len(untried)))]
         frontier = pg.untried(actions)
         if kept:  # a searched place whose untried actions all keep the signal holds no news
             frontier = {p for p in frontier if p not in searched
@@ -709,9 +717,7 @@ class Agent:
         targets = {p for p in range(len(pg)) if p not in searched} | frontier
         if not targets:
             return None
-        step = pg.best_action(scene, targets, actions, self.config.plan.place_neighbours,
-                              self.config.plan.place_reach, allowed)
-        return step[0] if step is not None else None
+        return self._toward(scene, targets, actions, allowed)
 
     def _signal_keepers(self, actions: tuple[str, ...]) -> set[str]:
         """The actions that keep the goal signal as far as the agent has seen (``search_kept``
