@@ -10,7 +10,7 @@ Q-learning's and over the oracle's (the targets: below 1 and at most 3). One pro
 
     python benchmarks/against_rl.py [--envs Empty-6x6,Empty-8x8,DoorKey-5x5] [--seeds 1-5]
         [--trials 15] [--late 5-15] [--agents sbl,q-learning,dyna-q,random] [--jobs 2]
-        [--motion] [--agent JSON]
+        [--motion | --no-motion] [--agent JSON]
 
 ``--agent`` takes AgentConfig fields for the SBL agent, e.g. ``'{"motion": true, "home_sweep": true}'``.
 """
@@ -36,7 +36,8 @@ def run(job: tuple) -> tuple:
 
     world = minigrid_world(f"MiniGrid-{env}-v0")
     if agent == "sbl":
-        runner = Agent(world, config=AgentConfig(seed=seed, **{"motion": motion, **settings}), witness=Witness(world))
+        own = {} if motion is None else {"motion": motion}  # None: the agent's default
+        runner = Agent(world, config=AgentConfig(seed=seed, **{**own, **settings}), witness=Witness(world))
     elif agent == "dyna-q-true":
         runner = make_baseline("dyna-q", world, seed=seed, witness=Witness(world), state="true")
     else:
@@ -54,8 +55,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--agents", default="sbl,q-learning,dyna-q,random")
     ap.add_argument("--privileged", action="store_true", help="also Dyna-Q on the true state")
     ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument("--motion", action="store_true",
-                    help="the SBL agent with its opt-in learned motion (AgentConfig.motion)")
+    ap.add_argument("--motion", action=argparse.BooleanOptionalAction, default=None,
+                    help="the SBL agent with (--motion) or without (--no-motion) its learned "
+                         "motion (AgentConfig.motion; default: the agent's, on where percepts are "
+                         "measured)")
     ap.add_argument("--agent", type=agent_settings, default={}, metavar="JSON",
                     help='AgentConfig fields for the SBL agent, e.g. \'{"motion": true, "home_sweep": true}\'')
     args = ap.parse_args(argv)

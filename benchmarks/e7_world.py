@@ -8,7 +8,7 @@ in a moved one, per seed and over the seeds.
 
     python benchmarks/e7_world.py ["water maze, moved"] [--seeds 1-3]
                                   [--agents sbl,q-learning,dyna-q] [--trials 30] [--save FILE]
-                                  [--motion] [--agent JSON]
+                                  [--motion | --no-motion] [--agent JSON]
 
 ``--agent`` takes AgentConfig fields for the SBL agent, e.g. ``'{"motion": true, "home_sweep": true}'``.
 """
@@ -39,8 +39,10 @@ def main() -> None:
                     help=f"comma-separated, of: {', '.join(e7.AGENTS + (e7.PRIVILEGED,))}")
     ap.add_argument("--trials", type=int, default=e7.TRIALS, help=f"trials a run (default {e7.TRIALS})")
     ap.add_argument("--save", metavar="FILE", help="write every run to FILE (JSON)")
-    ap.add_argument("--motion", action="store_true",
-                    help="the SBL agent with its opt-in learned motion (AgentConfig.motion)")
+    ap.add_argument("--motion", action=argparse.BooleanOptionalAction, default=None,
+                    help="the SBL agent with (--motion) or without (--no-motion) its learned "
+                         "motion (AgentConfig.motion; default: the agent's, on where percepts are "
+                         "measured)")
     ap.add_argument("--agent", type=agent_settings, default={}, metavar="JSON",
                     help='AgentConfig fields for the SBL agent, e.g. \'{"motion": true, "home_sweep": true}\'')
     args = ap.parse_args()

@@ -116,21 +116,29 @@ class AgentConfig:
     keeps the signal as far as the agent has seen (a turn on the spot); searching for a goal
     thought moved, a place one such action leads to from a place searched is searched too
     (the signal there is the same), and the search steps off the known world by the other
-    actions first (0: off); ``motion`` (off by default): what each action does learned from
+    actions first (0: off); ``motion``: what each action does learned from
     the scenes alone (engine/agent/motion.py: ``babble`` repetitions of each at the start of
     life at most, turn or drive and by how much), the path integrated from each trial's
     start, and a start seen before homed from to where the goal signal came, giving up on
     arriving there without it (within ``home_arrive`` drives), on two blocked drives or past
-    ``home_slack`` times the way's cost; ``home_anchor``: a place seen from the same start
+    ``home_slack`` times the way's cost; ``None`` (the default): on where the sensors
+    declare their percepts measured, off where they are exact (there the place graph's
+    places are the world's states and the ways lived to the goal home on them, and
+    babbling, a few hundred actions, costs a small world's first trials); never without
+    the place graph (it keeps its poses and starts by place); ``home_anchor``: a place seen from the same start
     with a pose integrated over fewer actions corrects the pose; ``home_search``: arrived
     without the signal, this many actions searching round (0: off); ``home_link``: a start
     that knows no goal learns one from another start's, through two places both saw;
     ``home_ahead`` (off): a forward that ends against what is ahead is integrated as far as
     that was, read from the percept the agent learned measures it (motion.py's ``Ahead``);
-    ``home_sweep`` (off): once the goal is concluded moved, the agent goes over the ground
+    ``home_sweep``: once the goal is concluded moved, the agent goes over the ground
     it has been on from this start (drive squares of its integrated path), the nearest
     square not been in since first, before the place graph's search (motion.py's
-    ``sweep``); with ``home_sweep_sure`` (on) only after a "moved" it is sure of: this
+    ``sweep``); ``None`` (the default): on where the sensors declare their percepts
+    measured, off where they are exact (there the place graph's places are the world's
+    own, and its search for places not visited since the "moved" already covers the
+    ground; in noise a place is founded nearly every step and the sweep's squares of the
+    integrated path are what cover it); with ``home_sweep_sure`` (on) only after a "moved" it is sure of: this
     trial arrived without the signal where the goal was held from this start, and the last
     trial from here that met the goal met it within 3 drives of that estimate (off: after
     any "moved").
@@ -172,7 +180,7 @@ class AgentConfig:
     history_untried: float = 0.0
     track_nearest: bool = False
     search_kept: int = 3
-    motion: bool = False
+    motion: bool | None = None
     babble: int = 16
     home_arrive: float = 0.5
     home_slack: float = 2.0
@@ -180,7 +188,7 @@ class AgentConfig:
     home_search: int = 0
     home_link: bool = True
     home_ahead: bool = False
-    home_sweep: bool = False
+    home_sweep: bool | None = None
     home_sweep_sure: bool = True
     explore_frontier: bool | None = None
     streams: str = "one"
@@ -197,6 +205,12 @@ class AgentConfig:
         if self.explore_frontier is not None and not isinstance(self.explore_frontier, bool):
             raise ValueError(f"explore_frontier must be true, false or null (None: on where "
                              f"percepts are exact), not {self.explore_frontier!r}")
+        if self.motion is not None and not isinstance(self.motion, bool):
+            raise ValueError(f"motion must be true, false or null (None: on where percepts "
+                             f"are measured), not {self.motion!r}")
+        if self.home_sweep is not None and not isinstance(self.home_sweep, bool):
+            raise ValueError(f"home_sweep must be true, false or null (None: on where "
+                             f"percepts are measured), not {self.home_sweep!r}")
         for name in ("search_patience", "search_kept"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -345,13 +359,15 @@ class Agent:
         #: what the actions do, learned (babbling first), the path integrated from each
         #: trial's start and the way home from a start known (engine/agent/motion.py)
         c, places = self.config, self.planner.places
+        sweep = self.body.measured if c.home_sweep is None else c.home_sweep
+        learn_motion = self.body.measured if c.motion is None else c.motion
         self.motion = (LearnedMotion(places.between, places.change, places.change_size,
                                      c.plan.place_radius, babble=c.babble, arrive=c.home_arrive,
                                      slack=c.home_slack, anchor=c.home_anchor,
                                      search=c.home_search, link=c.home_link,
-                                     ahead=c.home_ahead, sweep=c.home_sweep,
+                                     ahead=c.home_ahead, sweep=sweep,
                                      sweep_sure=c.home_sweep_sure)
-                       if c.motion else None)
+                       if learn_motion and c.plan.use_places else None)
         if self.motion is not None:
             self.planner.places.renumbered.append(self.motion.renumber)
         self._entry: int | None = None

@@ -53,14 +53,22 @@ class Given:
 
 def goal_state(rec: Any, agent: Any) -> str:
     """The goal part of the bar's postfix: on the goal, searching, heading for the goal (the
-    way lived to where the signal came, engine/agent/history.py), tracking NAME, exploring."""
+    way lived to where the signal came, engine/agent/history.py), homing to the goal (the path
+    integrated in the learned motion's units, engine/agent/motion.py, or on the motions given
+    with ``--given odometry``), babbling (the learned motion's first actions), tracking NAME,
+    exploring."""
     if rec.goal:
         return "on the goal"
     goals = getattr(agent, "goals", None)
     if goals is not None and goals.moved:
         return "goal moved, searching"
-    if rec.planned and getattr(agent, "via", None) == "history":
+    via = getattr(agent, "via", None)
+    if rec.planned and via == "history":
         return "heading for the goal"
+    if rec.planned and via == "home":
+        return "homing to the goal"
+    if via == "babble":
+        return "babbling"
     if rec.target:
         return f"tracking {rec.target}"
     return "exploring"

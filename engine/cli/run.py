@@ -71,12 +71,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --given odometry, a homing setting (HomingConfig in "
                         "engine/given/homing.py), e.g. sweep=0, tour=true or rings=4,8; repeat for "
                         "more (docs/given.md has what each does)")
-    p.add_argument("--motion", action="store_true",
+    p.add_argument("--motion", action=argparse.BooleanOptionalAction, default=None,
                    help="learn what each action does (turn or drive, by how much, from babbling "
                         "at the start of life), integrate the path from each trial's start and "
                         "home from a start seen before to where the goal was (engine/agent/"
-                        "motion.py; learned from the scenes alone, so within SPEC 3.1; off by "
-                        "default: docs/agent.md has its figures)")
+                        "motion.py; learned from the scenes alone, so within SPEC 3.1). Default: "
+                        "on where the world's percepts are measured (the arena), off where they "
+                        "are exact (scripted worlds); docs/motion.md has its figures")
     p.add_argument("-q", "--quiet", action="store_true",
                    help="no progress bar and no line per trial (the summary is still printed)")
     p.set_defaults(func=run)
@@ -238,9 +239,10 @@ def run(args: argparse.Namespace) -> int:
     if homing and args.given != "odometry":
         raise UsageError("--homing: homing settings need --given odometry (the SBL agent is given "
                          "no motions to home on)")
-    if args.motion and args.given is not None:
-        raise UsageError("--motion: the SBL agent's learned motion; --given odometry homes on the "
-                         "motions it is handed instead (use one or the other)")
+    if args.motion is not None and args.given is not None:
+        raise UsageError("--motion/--no-motion: the SBL agent's learned motion; --given odometry "
+                         "homes on the motions it is handed instead and learns none (use one or "
+                         "the other)")
     try:
         check_settings(homing)
     except ValueError as e:
@@ -268,7 +270,7 @@ def run(args: argparse.Namespace) -> int:
     log = EventLog(out / "events.jsonl" if out is not None else None)
     feedback = Feedback(log=log, trials=trials, steps=steps, quiet=args.quiet, given=given,
                         signal=has_goal)
-    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed, motion=args.motion),
+    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed, **({} if args.motion is None else {"motion": args.motion})),
                         log=feedback.record,
                         witness=Witness(world),
                         homing=HomingConfig(**homing) if args.given == "odometry" else None)

@@ -35,11 +35,13 @@ GIVEN = {"odometry": "an efference copy (each action's nominal motion) and the c
 @dataclass
 class OdometryConfig(AgentConfig):
     """The SBL agent's settings, and ``homing``: how it homes on what it is given. The
-    entries of engine/agent/history.py are off (``history``): homing on the map is this
-    agent's way to the goal, and its figures (docs/given.md) were measured so."""
+    entries of engine/agent/history.py are off (``history``), and so is the learned motion
+    of engine/agent/motion.py (``motion``): homing on the map is this agent's way to the
+    goal, and its figures (docs/given.md) were measured so."""
 
     homing: HomingConfig = field(default_factory=HomingConfig)
     history: bool = False
+    motion: bool = False
 
     @classmethod
     def of(cls, config: AgentConfig | None, homing: HomingConfig | None = None) -> OdometryConfig:
@@ -47,6 +49,7 @@ class OdometryConfig(AgentConfig):
         base = config or AgentConfig()
         own = {f.name: getattr(base, f.name) for f in fields(AgentConfig)}
         own["history"] = base.history if isinstance(base, OdometryConfig) else False
+        own["motion"] = base.motion if isinstance(base, OdometryConfig) else False
         return cls(**own, homing=homing or getattr(base, "homing", None) or HomingConfig())
 
 

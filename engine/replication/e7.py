@@ -82,9 +82,11 @@ def run_task(task: dict) -> dict:
     world = make_world(task["world"])
     seed, agent = task["seed"], task["agent"]
     if agent == "sbl":
-        # ``motion``: the opt-in learned motion (engine/agent/motion.py), benchmarks/e7_world.py
-        # --motion; ``settings``: more AgentConfig fields (its --agent)
-        settings = {"motion": bool(task.get("motion")), **task.get("settings", {})}
+        # ``motion``: the learned motion (engine/agent/motion.py) on or off, benchmarks/e7_world.py
+        # --motion / --no-motion (None or absent: the agent's default); ``settings``: more
+        # AgentConfig fields (its --agent)
+        own = {} if task.get("motion") is None else {"motion": bool(task["motion"])}
+        settings = {**own, **task.get("settings", {})}
         runner: Any = Agent(world, config=AgentConfig(seed=seed, **settings), witness=Witness(world))
     elif agent == PRIVILEGED:
         runner = make_baseline("dyna-q", world, seed=seed, witness=Witness(world), state="true")

@@ -291,12 +291,32 @@ def test_a_new_start_links_to_a_known_one_through_two_places_seen_from_both():
 
 
 @pytest.mark.parametrize("field, value", [("babble", 2), ("babble", True), ("home_arrive", -1.0),
-                                          ("home_slack", math.inf), ("home_arrive", math.nan)])
+                                          ("home_slack", math.inf), ("home_arrive", math.nan),
+                                          ("motion", 1), ("home_sweep", "yes")])
 def test_motion_settings_are_checked(field, value):
     from engine.agent import AgentConfig
 
     with pytest.raises(ValueError, match=field):
         AgentConfig(**{field: value})
+
+
+def test_the_motion_and_its_sweep_are_on_where_percepts_are_measured_and_off_where_exact():
+    """The defaults (None): on in the arena, whose sensors declare their percepts measured,
+    off in a scripted world (exact); either forced by a setting; never without the place
+    graph (the learned motion keeps its poses and starts by place)."""
+    from engine.agent.planner import PlanConfig
+
+    arena, maze = load_world(None), load_world("examples/worlds/grid_maze.sbl")
+    on = Agent(arena, config=AgentConfig()).motion
+    assert on is not None and on.sweep_on
+    assert Agent(maze, config=AgentConfig()).motion is None
+    forced = Agent(maze, config=AgentConfig(motion=True)).motion
+    assert forced is not None and not forced.sweep_on
+    assert Agent(maze, config=AgentConfig(motion=True, home_sweep=True)).motion.sweep_on
+    assert Agent(load_world(None), config=AgentConfig(motion=False)).motion is None
+    no_sweep = Agent(load_world(None), config=AgentConfig(home_sweep=False)).motion
+    assert no_sweep is not None and not no_sweep.sweep_on
+    assert Agent(load_world(None), config=AgentConfig(plan=PlanConfig(use_places=False))).motion is None
 
 
 def test_drives_babbled_into_a_wall_are_not_integrated_as_moves():

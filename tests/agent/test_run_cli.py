@@ -76,11 +76,24 @@ def test_run_with_motion_learns_the_turns_and_homes_from_a_known_start(tmp_path,
     assert not any(r["kind"] == "action" and r["via"] == "babble" and r["trial"] > 1 for r in records)
 
 
-def test_motion_with_given_odometry_is_refused_before_the_run(tmp_path, capsys):
+@pytest.mark.parametrize("flag", ["--motion", "--no-motion"])
+def test_motion_with_given_odometry_is_refused_before_the_run(tmp_path, capsys, flag):
     out = tmp_path / "out"
-    code, _, err = _run(["run", "--motion", "--given", "odometry", "--out", str(out)], capsys)
+    code, _, err = _run(["run", flag, "--given", "odometry", "--out", str(out)], capsys)
     assert code == 2 and "--motion" in err and "Traceback" not in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("flags, babbles", [([], True), (["--no-motion"], False)])
+def test_the_arena_learns_its_motion_unless_told_not_to(tmp_path, capsys, flags, babbles):
+    """In the arena (percepts measured) the learned motion is on by default: the first
+    actions babble; ``--no-motion`` turns it off."""
+    out = tmp_path / "out"
+    code, _, err = _run(["run", "--steps", "6", "--seed", "1", *flags, "--out", str(out), "-q"], capsys)
+    assert code == 0, err
+    vias = [json.loads(x).get("via") for x in (out / "events.jsonl").read_text().splitlines()
+            if json.loads(x)["kind"] == "action"]
+    assert len(vias) == 6 and (set(vias) == {"babble"}) == babbles and ("babble" in vias) == babbles
 
 
 def test_run_in_the_arena_writes_a_picture_per_trial(tmp_path, capsys):
@@ -175,9 +188,10 @@ def test_demo_runs_the_water_maze_and_writes_its_pictures(tmp_path, capsys, monk
     for name in ("trial_01.png", "actions.png", "model.sbl", "events.jsonl", "trials.csv"):
         assert (out / name).exists(), name
     sbl_lang.load(out / "model.sbl")
-    # the demo is the SBL agent, given nothing: no action of it homes or sweeps
+    # the demo is the SBL agent, given nothing: its motion learned (babbled) from the scenes,
+    # as by default in the arena, whose percepts are measured
     vias = {json.loads(x).get("via") for x in (out / "events.jsonl").read_text().splitlines()}
-    assert vias & {"explore", "places", "rules"} and not vias & {"home", "sweep"}
+    assert "babble" in vias and vias & {"explore", "places", "rules"}
 
 
 def test_goal_files_are_loaded_before_the_run_and_checked(tmp_path, capsys):

@@ -126,3 +126,27 @@ def test_the_bar_moves_per_action_with_trial_and_goal_state(capsys) -> None:
     # goal scene where that way is not known
     assert "heading for the goal" in states or any(s.startswith("tracking g") for s in states)
     assert "heading for the goal" in states
+
+
+def test_the_bar_says_when_the_learned_motion_babbles_and_homes(capsys) -> None:
+    """With the learned motion (on by default where percepts are measured; asked for here in
+    the grid maze, which runs fast) the bar says "babbling" for its first actions and
+    "homing to the goal" where it homes on the path it integrated, not "exploring"."""
+    from engine.agent import Agent, AgentConfig
+    from worlds import load_world
+
+    agent = Agent(load_world(MAZE), config=AgentConfig(seed=2, motion=True))
+    fb = Feedback(agent=agent, trials=4)
+    fb.bar = _Bar()
+    agent.start()
+    fb.watch()
+    states: list[tuple[str, str | None]] = []
+
+    def step(rec: StepRecord) -> None:
+        fb.on_step(rec)
+        states.append((fb.bar.postfix.split(", ")[-1], agent.via))
+
+    agent.run_trials(4, step)
+    assert {s for s, via in states if via == "babble"} == {"babbling"}
+    homed = {s for s, via in states if via == "home"}  # the step that arrives is "on the goal"
+    assert homed - {"on the goal"} == {"homing to the goal"}, states
