@@ -17,7 +17,7 @@ The engine is pure: no I/O, no printing, no randomness.
 from __future__ import annotations
 
 from collections.abc import Set as AbstractSet
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from operator import attrgetter
 from pathlib import Path
 from typing import Any
@@ -314,9 +314,25 @@ class Learner:
             names = cyc.names()
             self.last_surprise = SurpriseReport(step, action, names[0], names[1], tuple(entries),
                                                 judged)
+        self._forget_purged_from_report()
         if len(model.scenes) > model.scenes_due:  # bounded over a lifetime (issue 37)
             model.collect_scenes(self.surprise_scenes())
         return events
+
+    def _forget_purged_from_report(self) -> None:
+        """The last surprise report keeps only its entries about rules the model still knows
+        (a rule or a purged rule's record): forced relevance may purge a rule the report names,
+        and the record of a purged rule goes beyond :data:`engine.model.PURGED_KEPT`, so
+        that a saved report would name a rule the file does not hold (and not load back).
+        With none left there is no report."""
+        s = self.last_surprise
+        if s is None:
+            return
+        known = self.model.lineage
+        if all(e.rule in known for e in s.entries):
+            return
+        kept = tuple(e for e in s.entries if e.rule in known)
+        self.last_surprise = replace(s, entries=kept) if kept else None
 
     def surprise_scenes(self) -> set[str]:
         """The scenes the last surprise report names (kept when scenes are collected)."""

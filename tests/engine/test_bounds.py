@@ -25,18 +25,22 @@ def _referenced_present(L: Learner) -> None:
     assert not missing, f"scenes referred to but dropped: {sorted(missing)[:5]}"
 
 
-def _corridor(steps: int, seed: int = 1) -> tuple[Agent, object]:
+def _corridor(steps: int, seed: int = 1, **settings) -> tuple[Agent, object]:
     world = load_world(CORRIDOR)
     world.reset(seed=seed)
-    agent = Agent(world, config=AgentConfig(seed=seed))
+    agent = Agent(world, config=AgentConfig(seed=seed, **settings))
     run(agent, world, steps=steps)
     return agent, world
 
 
-def test_scenes_nothing_refers_to_are_dropped_and_purged_records_capped(monkeypatch):
+# with the learned motion the corridor's life differs, and in it a cycle's forced relevance
+# purges past the cap a rule its own surprise named: the saved report named a rule the file
+# no longer held ("'surprise' names an unknown rule"), so the model did not load back
+@pytest.mark.parametrize("motion", [None, True])
+def test_scenes_nothing_refers_to_are_dropped_and_purged_records_capped(monkeypatch, motion):
     monkeypatch.setattr(M, "SCENE_SLACK", 16)  # collect often
     monkeypatch.setattr(M, "PURGED_KEPT", 5)
-    agent, world = _corridor(1500)
+    agent, world = _corridor(1500, motion=motion)
     L = agent.learner
     model = L.model
     assert world.step >= 1500
