@@ -116,8 +116,8 @@ class AgentConfig:
     keeps the signal as far as the agent has seen (a turn on the spot); searching for a goal
     thought moved, a place one such action leads to from a place searched is searched too
     (the signal there is the same), and the search steps off the known world by the other
-    actions first (0: off); ``motion``: what each action does learned from
-    the scenes alone (engine/agent/motion.py: ``babble`` repetitions of each at the start of
+    actions first (0: off); ``motion``: what each action does learned from the scenes
+    alone (engine/agent/motion.py: ``babble`` repetitions of each at the start of
     life at most, turn or drive and by how much), the path integrated from each trial's
     start, and a start seen before homed from to where the goal signal came, giving up on
     arriving there without it (within ``home_arrive`` drives), on two blocked drives or past
@@ -125,9 +125,9 @@ class AgentConfig:
     declare their percepts measured, off where they are exact (there the place graph's
     places are the world's states and the ways lived to the goal home on them, and
     babbling, a few hundred actions, costs a small world's first trials); never without
-    the place graph (it keeps its poses and starts by place); ``home_anchor``: a place seen from the same start
-    with a pose integrated over fewer actions corrects the pose; ``home_search``: arrived
-    without the signal, this many actions searching round (0: off); ``home_link``: a start
+    the place graph (it keeps its poses and starts by place); ``home_anchor``: a place
+    seen from the same start with a pose integrated over fewer actions corrects the pose;
+    ``home_search``: arrived without the signal, this many actions searching round (0: off); ``home_link``: a start
     that knows no goal learns one from another start's, through two places both saw;
     ``home_ahead`` (off): a forward that ends against what is ahead is integrated as far as
     that was, read from the percept the agent learned measures it (motion.py's ``Ahead``);
@@ -138,10 +138,10 @@ class AgentConfig:
     measured, off where they are exact (there the place graph's places are the world's
     own, and its search for places not visited since the "moved" already covers the
     ground; in noise a place is founded nearly every step and the sweep's squares of the
-    integrated path are what cover it); with ``home_sweep_sure`` (on) only after a "moved" it is sure of: this
-    trial arrived without the signal where the goal was held from this start, and the last
-    trial from here that met the goal met it within 3 drives of that estimate (off: after
-    any "moved").
+    integrated path are what cover it); with ``home_sweep_sure`` (on) only after a
+    "moved" it is sure of: this trial arrived without the signal where the goal was held
+    from this start, and the last trial from here that met the goal met it within 3 drives
+    of that estimate (off: after any "moved").
 
     ``explore_frontier``: with no goal scene to track (before the first goal signal), the
     step heads for the edge of the place graph instead of the biased random one: an action

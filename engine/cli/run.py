@@ -270,7 +270,8 @@ def run(args: argparse.Namespace) -> int:
     log = EventLog(out / "events.jsonl" if out is not None else None)
     feedback = Feedback(log=log, trials=trials, steps=steps, quiet=args.quiet, given=given,
                         signal=has_goal)
-    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed, **({} if args.motion is None else {"motion": args.motion})),
+    motion = {} if args.motion is None else {"motion": args.motion}  # None: the world decides
+    agent = given_agent(args.given, world, learner, AgentConfig(seed=args.seed, **motion),
                         log=feedback.record,
                         witness=Witness(world),
                         homing=HomingConfig(**homing) if args.given == "odometry" else None)
