@@ -159,7 +159,7 @@ def _check_fields(settings: dict, key: str, cls: type) -> None:
         number = (int, float) if optional and "float" in str(f.type) else int  # width; max_causes
         if optional and (value is None or (isinstance(value, number) and not isinstance(value, bool))):
             continue
-        if f is not None and default is None and "bool" in str(f.type):  # explore_frontier: None is auto
+        if f is not None and default is None and "bool" in str(f.type):  # motion and the like: None is auto
             if value is None or isinstance(value, bool):
                 continue
             raise ValueError(f"{key}: {name} must be true, false or null, not {value!r}")

@@ -69,6 +69,9 @@ def learner_config_for(world: Any) -> LearnerConfig:
 
 #: how an agent's randomness is drawn (AgentConfig.streams)
 STREAMS = ("one", "split")
+#: the settings whose default (None) is resolved from the body's declared sensors, and where
+#: that default is on: where percepts are "measured" (noisy) or "exact"
+BY_PERCEPTS = {"explore_frontier": "exact", "motion": "measured", "home_sweep": "measured"}
 
 
 @dataclass
@@ -193,6 +196,12 @@ class AgentConfig:
     explore_frontier: bool | None = None
     streams: str = "one"
 
+    def on(self, name: str, measured: bool) -> bool:
+        """A setting of :data:`BY_PERCEPTS`: as set, or (None) resolved from whether the
+        body's sensors declare their percepts measured."""
+        v = getattr(self, name)
+        return (measured == (BY_PERCEPTS[name] == "measured")) if v is None else v
+
     def __post_init__(self) -> None:
         if self.streams not in STREAMS:
             raise ValueError(f"streams must be one of {', '.join(STREAMS)}, not {self.streams!r}")
@@ -202,15 +211,11 @@ class AgentConfig:
                 raise ValueError(f"{name} must be a finite number of at least 0, not {v!r}")
         if isinstance(self.babble, bool) or not isinstance(self.babble, int) or self.babble < 3:
             raise ValueError(f"babble must be a whole number of at least 3, not {self.babble!r}")
-        if self.explore_frontier is not None and not isinstance(self.explore_frontier, bool):
-            raise ValueError(f"explore_frontier must be true, false or null (None: on where "
-                             f"percepts are exact), not {self.explore_frontier!r}")
-        if self.motion is not None and not isinstance(self.motion, bool):
-            raise ValueError(f"motion must be true, false or null (None: on where percepts "
-                             f"are measured), not {self.motion!r}")
-        if self.home_sweep is not None and not isinstance(self.home_sweep, bool):
-            raise ValueError(f"home_sweep must be true, false or null (None: on where "
-                             f"percepts are measured), not {self.home_sweep!r}")
+        for name, where in BY_PERCEPTS.items():
+            v = getattr(self, name)
+            if v is not None and not isinstance(v, bool):
+                raise ValueError(f"{name} must be true, false or null (None: on where "
+                                 f"percepts are {where}), not {v!r}")
         for name in ("search_patience", "search_kept"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -341,8 +346,8 @@ class Agent:
         #: how many had been tried then
         self._frontier_stale = 0
         self._frontier_seen = 0
-        f = self.config.explore_frontier
-        self._frontier_on = ((not self.body.measured) if f is None else f) and self.config.plan.use_places
+        self._frontier_on = (self.config.on("explore_frontier", self.body.measured)
+                             and self.config.plan.use_places)
         #: places told apart by how they were entered (engine/agent/history.py): the node the
         #: agent is at, and how many history steps in a row did not bring it closer
         similar = None
@@ -359,8 +364,7 @@ class Agent:
         #: what the actions do, learned (babbling first), the path integrated from each
         #: trial's start and the way home from a start known (engine/agent/motion.py)
         c, places = self.config, self.planner.places
-        sweep = self.body.measured if c.home_sweep is None else c.home_sweep
-        learn_motion = self.body.measured if c.motion is None else c.motion
+        sweep, learn_motion = c.on("home_sweep", self.body.measured), c.on("motion", self.body.measured)
         self.motion = (LearnedMotion(places.between, places.change, places.change_size,
                                      c.plan.place_radius, babble=c.babble, arrive=c.home_arrive,
                                      slack=c.home_slack, anchor=c.home_anchor,
